@@ -10,6 +10,7 @@ from . import design as design
 from . import flow as flow
 from . import fluids as fluids
 from . import hysteresis as hysteresis
+from . import lqr as lqr
 from . import magnetics as magnetics
 from . import materials as materials
 from . import metrics as metrics
@@ -23,4 +24,5 @@ from .montecarlo import study as study
 from .simulate import SimulationResult as SimulationResult
 from .simulate import simulate as simulate
 from .simulate import stable_substeps as stable_substeps
+from .vehicles import HalfCar as HalfCar
 from .vehicles import QuarterCar as QuarterCar

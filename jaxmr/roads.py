@@ -65,12 +65,15 @@ class Road(eqx.Module):
     - `height`: road height under the tyre [m].
     - `velocity`: $\mathrm{d}\,\mathrm{height}/\mathrm{d}t$ [m/s] on the same grid.
     - `dt`: the time step [s] (static).
+    - `speed`: the vehicle speed [m/s] the road was generated for (`None` for inputs
+      defined in time, such as `sine`); a `HalfCar` reads its rear-wheel delay from it.
     """
 
     t: Float[Array, "... N"]
     height: Float[Array, "... N"]
     velocity: Float[Array, "... N"]
     dt: float = eqx.field(static=True)
+    speed: Float[Array, "..."] | None = None
 
     def __check_init__(self):
         shapes = {jnp.shape(self.t), jnp.shape(self.height), jnp.shape(self.velocity)}
@@ -86,8 +89,11 @@ class Road(eqx.Module):
         """
         n = self.t.shape[-1]
         s = (time - self.t[0]) / self.dt
-        i = jnp.clip(jnp.floor(s), 0, n - 2).astype(jnp.int32)
-        u = jnp.clip(s - i.astype(s.dtype), 0.0, 1.0)
+        # Clamp with `where`, not `clip`: at a sample exactly (where RK4 stages of a delayed
+        # input land) `clip`'s tie rule would halve the derivative with respect to `time`.
+        s = jnp.where(s < 0, 0.0, jnp.where(s > n - 1, n - 1.0, s))
+        i = jnp.minimum(jnp.floor(s), n - 2).astype(jnp.int32)
+        u = s - i.astype(s.dtype)
         z0, z1 = self.height[i], self.height[i + 1]
         v0, v1 = self.velocity[i] * self.dt, self.velocity[i + 1] * self.dt
         u2, u3 = u * u, u * u * u
@@ -280,7 +286,9 @@ def iso8608(road_class, speed, duration, dt, key, band=(0.011, 2.83), waviness=2
     omega = 2.0 * jnp.pi * f
     height = jnp.fft.irfft(jax.lax.complex(re, im), n=n)
     velocity = jnp.fft.irfft(jax.lax.complex(-omega * im, omega * re), n=n)
-    return Road(t=t, height=height.astype(dtype), velocity=velocity.astype(dtype), dt=dt)
+    return Road(
+        t=t, height=height.astype(dtype), velocity=velocity.astype(dtype), dt=dt, speed=speed
+    )
 
 
 @_compiled
@@ -333,7 +341,7 @@ def filtered_white_noise(road_class, speed, duration, dt, key, n_cutoff=0.01):
     _, rest = jax.lax.scan(advance, z0, eps[1:])
     height = jnp.concatenate([z0[None], rest])
     velocity = jnp.gradient(height, dt)
-    return Road(t=t, height=height, velocity=velocity, dt=dt)
+    return Road(t=t, height=height, velocity=velocity, dt=dt, speed=speed)
 
 
 @_compiled
@@ -412,7 +420,7 @@ def bump(
     else:
         z = jnp.where(inside, h * jnp.sin(jnp.pi * sc), 0.0)
         dz = jnp.where(inside, h * jnp.pi * jnp.cos(jnp.pi * sc) * rate, 0.0)
-    return Road(t=t, height=z, velocity=dz, dt=dt)
+    return Road(t=t, height=z, velocity=dz, dt=dt, speed=speed)
 
 
 @_compiled

@@ -6,7 +6,7 @@ One vector field serves both engines. The state is the concatenation
 
 where the comfort filter is the ISO 2631-1 Wk weighting as a linear state-space
 (`jaxmr.metrics`), driven by the sprung acceleration, and the integrals are quadrature
-states $\int a^2, \int a_w^2, \int a_w^4, \int x^2, \int F_t^2$ dt, so a long simulation
+states $\int a^2, \int a_w^2, \int a_w^4, \int x^2, \int (F_t/W)^2$ dt, so a long simulation
 needs no stored time series (DESIGN.md §8–9).
 
 Engines (DESIGN.md §8 explains the choice):
@@ -43,8 +43,10 @@ class SimulationResult(eqx.Module):
     - `t` [s]; `sprung_acceleration` [m/s²]; `suspension_travel` [m]; `tyre_force`
       (dynamic) [N]; `damper_force` [N]; `current` (command) [A]; on the road grid.
     - `final_state`: the full state at the end.
-    - `integrals`: `[∫a², ∫a_w², ∫a_w⁴, ∫x², ∫F_t²]` over the run (SI·s).
-    - `duration` [s]; `static_tyre_load` [N].
+    - `integrals`: `[∫a², ∫a_w², ∫a_w⁴, ∫x², ∫(F_t/W)²]` over the run (SI·s), with $W$
+      the static tyre load; for a vehicle with several corners $x^2$ and $(F_t/W)^2$ are
+      averaged over the corners.
+    - `duration` [s]; `static_tyre_load` [N] (per corner).
     """
 
     t: jnp.ndarray | None
@@ -80,8 +82,8 @@ class SimulationResult(eqx.Module):
 
     @property
     def tyre_load_ratio(self):
-        """RMS dynamic tyre load over the static load [-]."""
-        return jnp.sqrt(self.integrals[..., 4] / self.duration) / self.static_tyre_load
+        """RMS dynamic tyre load over the static load [-] (over the corners too)."""
+        return jnp.sqrt(self.integrals[..., 4] / self.duration)
 
 
 class _System(eqx.Module):
@@ -96,10 +98,11 @@ class _System(eqx.Module):
     n_filter: int = eqx.field(static=True)
 
     def init_state(self):
+        damper = self.damper.init_state()
         return jnp.concatenate(
             [
                 self.vehicle.init_state(),
-                self.damper.init_state(),
+                jnp.tile(damper, self.vehicle.n_corners),
                 self.weighting.init_state(),
                 jnp.zeros((N_INTEGRALS,)),
             ]
@@ -107,24 +110,35 @@ class _System(eqx.Module):
 
     def split(self, y):
         a = self.n_vehicle
-        b = a + self.n_damper
+        b = a + self.vehicle.n_corners * self.n_damper
         c = b + self.n_filter
         return y[:a], y[a:b], y[b:c]
+
+    def corner(self, meas, x, v, yd):
+        """(current command, damper force, damper state derivative) at one corner."""
+        command = 0.0 * meas.travel if self.controller is None else self.controller(meas)
+        force, dyd = self.damper.force(x, v, command, yd)
+        return command, force, dyd
 
     def evaluate(self, y, zr, vr):
         """The state derivative and the instantaneous outputs at road input (zr, vr)."""
         yv, yd, yf = self.split(y)
-        meas = self.vehicle.measurements(yv)
-        command = 0.0 * meas.travel if self.controller is None else self.controller(meas)
+        meas = self.vehicle.measurements(yv, zr)
         x, v = self.vehicle.damper_motion(yv)
-        force, dyd = self.damper.force(x, v, command, yd)
+        n = self.vehicle.n_corners
+        if n == 1:
+            command, force, dyd = self.corner(meas, x, v, yd)
+        else:
+            command, force, dyd = jax.vmap(self.corner)(meas, x, v, yd.reshape(n, self.n_damper))
+            dyd = dyd.reshape(-1)
         dyv = self.vehicle.derivative(yv, force, zr, vr)
         out = self.vehicle.outputs(yv, dyv, force, zr, vr)
         a = out.sprung_acceleration
         dyf = self.weighting.derivative(yf, a)
         aw = self.weighting.output(yf, a)
         tf = out.tyre_force
-        dint = jnp.stack([a * a, aw * aw, aw**4, x * x, tf * tf])
+        load = tf / self.vehicle.static_tyre_load
+        dint = jnp.stack([a * a, aw * aw, aw**4, jnp.mean(x * x), jnp.mean(load * load)])
         dy = jnp.concatenate([dyv, dyd, dyf, dint])
         return dy, (a, x, tf, force, command)
 
@@ -139,7 +153,8 @@ def _from_rest(road):
 def _rk4_engine(system, road, substeps, save):
     h = road.dt / substeps
     y0 = system.init_state()
-    f = lambda y, time: system.evaluate(y, *road.at(time))[0]
+    inputs = lambda time: system.vehicle.road_input(road, time)
+    f = lambda y, time: system.evaluate(y, *inputs(time))[0]
 
     def interval(y, k):
         t0 = road.t[k]
@@ -154,19 +169,20 @@ def _rk4_engine(system, road, substeps, save):
 
         y_next = jax.lax.fori_loop(0, substeps, rk4, y)
         if save:
-            return y_next, system.evaluate(y_next, road.height[k + 1], road.velocity[k + 1])[1]
+            return y_next, system.evaluate(y_next, *inputs(road.t[k + 1]))[1]
         return y_next, None
 
     n = road.t.shape[0]
     y_end, outs = jax.lax.scan(interval, y0, jnp.arange(n - 1))
     if save:
-        _, out0 = system.evaluate(y0, road.height[0], road.velocity[0])
+        _, out0 = system.evaluate(y0, *inputs(road.t[0]))
         outs = jax.tree.map(lambda a0, a: jnp.concatenate([a0[None], a]), out0, outs)
     return y_end, outs
 
 
 def _diffrax_engine(system, road, solver, stepsize_controller, adjoint, max_steps, dt0, save):
-    field = lambda time, y, args: system.evaluate(y, *road.at(time))[0]
+    inputs = lambda time: system.vehicle.road_input(road, time)
+    field = lambda time, y, args: system.evaluate(y, *inputs(time))[0]
     saveat = diffrax.SaveAt(ts=road.t) if save else diffrax.SaveAt(t1=True)
     sol = diffrax.diffeqsolve(
         diffrax.ODETerm(field),
@@ -183,9 +199,7 @@ def _diffrax_engine(system, road, solver, stepsize_controller, adjoint, max_step
     y_end = sol.ys[-1]
     outs = None
     if save:
-        outs = jax.vmap(lambda y, zr, vr: system.evaluate(y, zr, vr)[1])(
-            sol.ys, road.height, road.velocity
-        )
+        outs = jax.vmap(lambda y, time: system.evaluate(y, *inputs(time))[1])(sol.ys, road.t)
     return y_end, outs
 
 
@@ -198,6 +212,18 @@ RK4_IMAG_LIMIT = 2.82
 
 RK4_COMPLEX_LIMIT = 2.5
 """A conservative radius for complex eigenvalues inside RK4's stability region."""
+
+
+def probe_motion(vehicle, velocity=1.0):
+    """The damper motion `stable_substeps` samples: two cycles of a sine about the vehicle's
+    `travel_centre`, amplitude half its `travel_scale`, peak speed `velocity` [m/s], 100
+    samples per cycle (a `jaxmr.rig.Motion`)."""
+    from .rig import Motion, sine_motion
+
+    amplitude = 0.5 * float(vehicle.travel_scale)
+    frequency = velocity / (2 * math.pi * amplitude)
+    sine = sine_motion(amplitude, frequency, 2.0, 1.0 / (100 * frequency))
+    return Motion(sine.t, float(vehicle.travel_centre) + sine.x, sine.v)
 
 
 def stable_substeps(vehicle, damper, dt, controller=None, *, velocity=1.0, safety=0.7):
@@ -213,21 +239,18 @@ def stable_substeps(vehicle, damper, dt, controller=None, *, velocity=1.0, safet
       (hysteresis states such as Bouc–Wen's $z$, whose rate grows with $|v|$ near
       saturation; the coil, fluid and chain lags of a driver).
 
-    The slopes and eigenvalues are sampled along a prescribed sine of the damper (from
-    rest, two cycles, amplitude half the vehicle's `travel_scale`, peak speed `velocity`
-    [m/s]) at zero and maximum current. RK4 is stable for real $|\lambda| h \le 2.78$,
+    The slopes and eigenvalues are sampled along `probe_motion` (a sine over the damper's
+    working travel, peak speed `velocity` [m/s]) at zero and maximum current. RK4 is stable for real $|\lambda| h \le 2.78$,
     imaginary $\omega h \le 2.82$ and (conservatively) any complex $|\lambda| h \le 2.5$;
     the sub-step is `safety` times the smallest limit. Needs concrete (not traced)
     parameters: evaluate it once, outside `jit`, and pass the result as `substeps`.
 
     **Returns:** the number of sub-steps (int ≥ 1).
     """
-    from .rig import prescribed_motion, sine_motion
+    from .rig import prescribed_motion
 
     i_max = 3.0 if controller is None else float(controller.max_current)
-    amplitude = 0.5 * float(vehicle.travel_scale)
-    frequency = velocity / (2 * math.pi * amplitude)
-    motion = sine_motion(amplitude, frequency, 2.0, 1.0 / (100 * frequency))
+    motion = probe_motion(vehicle, velocity)
 
     def rates(current):
         hist = prescribed_motion(damper, motion.t, motion.x, current, v=motion.v)

@@ -184,9 +184,9 @@ class EngineMount3DOF(AbstractVehicle):
             ]
         )
 
-    def measurements(self, state):
+    def measurements(self, state, road_height):
         x, v = self.damper_motion(state)
-        return Measurements(state[1], state[3], x, v)
+        return Measurements(state[1], state[3], x, v, state[4] - road_height)
 
     def outputs(self, state, dstate, damper_force, road_height, road_velocity):
         x, _ = self.damper_motion(state)
@@ -338,6 +338,11 @@ class ImpactRig(AbstractVehicle):
         return self.stroke
 
     @property
+    def travel_centre(self):
+        # the absorber works over 0 ≤ x₂ ≤ stroke
+        return 0.5 * self.stroke
+
+    @property
     def gravity_force(self):
         """Pull of the inclined plane on the moving mass, $m_1 g \\sin\\theta$ [N]."""
         return self.moving_mass * GRAVITY * jnp.sin(self.slope_angle)
@@ -406,9 +411,9 @@ class ImpactRig(AbstractVehicle):
         stop = self.stop_stiffness * ss**2 * _softplus_integral((state[2] - self.stroke) / ss)
         return kinetic + contact + stop - self.gravity_force * state[0]
 
-    def measurements(self, state):
+    def measurements(self, state, road_height):
         x, v = self.damper_motion(state)
-        return Measurements(v, 0.0 * v, x, v)
+        return Measurements(v, 0.0 * v, x, v, 0.0 * v)
 
     def outputs(self, state, dstate, damper_force, road_height, road_velocity):
         x, _ = self.damper_motion(state)

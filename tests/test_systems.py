@@ -139,7 +139,7 @@ def test_engine_mount_signs_and_interface():
     state = jnp.array([0.003, 0.2, 0.001, -0.1, 0.0005, 0.05, 0.0, 2.0])
     x, xd = v.damper_motion(state)
     assert float(x) == pytest.approx(0.002) and float(xd) == pytest.approx(0.3)
-    meas = v.measurements(state)
+    meas = v.measurements(state, 0.0)
     assert float(meas.sprung_velocity) == pytest.approx(0.2)  # the engine end
     assert float(meas.unsprung_velocity) == pytest.approx(-0.1)  # the body end
     f = 500.0
@@ -310,7 +310,7 @@ def test_impact_rig_interface_and_potentials():
     state = jnp.array([0.0101, 0.3, 0.01, 0.2, 0.0, 0.0])
     x, v = rig.damper_motion(state)
     assert (float(x), float(v)) == (0.01, 0.2)  # compression positive
-    m = rig.measurements(state)
+    m = rig.measurements(state, 0.0)
     assert (float(m.travel), float(m.relative_velocity), float(m.sprung_velocity)) == (
         0.01,
         0.2,
