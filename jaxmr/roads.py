@@ -73,7 +73,7 @@ class Road(eqx.Module):
     height: Float[Array, "... N"]
     velocity: Float[Array, "... N"]
     dt: float = eqx.field(static=True)
-    speed: Float[Array, "..."] | None = None
+    speed: jnp.ndarray | float | None = None
 
     def __check_init__(self):
         shapes = {jnp.shape(self.t), jnp.shape(self.height), jnp.shape(self.velocity)}

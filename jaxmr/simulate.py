@@ -240,10 +240,11 @@ def stable_substeps(vehicle, damper, dt, controller=None, *, velocity=1.0, safet
       saturation; the coil, fluid and chain lags of a driver).
 
     The slopes and eigenvalues are sampled along `probe_motion` (a sine over the damper's
-    working travel, peak speed `velocity` [m/s]) at zero and maximum current. RK4 is stable for real $|\lambda| h \le 2.78$,
-    imaginary $\omega h \le 2.82$ and (conservatively) any complex $|\lambda| h \le 2.5$;
-    the sub-step is `safety` times the smallest limit. Needs concrete (not traced)
-    parameters: evaluate it once, outside `jit`, and pass the result as `substeps`.
+    working travel, peak speed `velocity` [m/s]) at zero and maximum current. RK4 is
+    stable for real $|\lambda| h \le 2.78$, imaginary $\omega h \le 2.82$ and
+    (conservatively) any complex $|\lambda| h \le 2.5$; the sub-step is `safety` times
+    the smallest limit. Needs concrete (not traced) parameters: evaluate it once, outside
+    `jit`, and pass the result as `substeps`.
 
     **Returns:** the number of sub-steps (int ≥ 1).
     """

@@ -146,5 +146,4 @@ def test_step_limit_probe_stays_in_the_working_travel():
     assert x.min() >= -1e-12 and x.max() <= float(rig.stroke) + 1e-12
     assert x.max() - x.min() == pytest.approx(float(rig.stroke), rel=1e-3)
     x_car = np.asarray(probe_motion(mr.QuarterCar()).x)
-    assert x_car.min() == pytest.approx(-0.03, rel=1e-3) and x_car.max() == pytest.approx(0.03,
-                                                                                          rel=1e-3)
+    np.testing.assert_allclose([x_car.min(), x_car.max()], [-0.03, 0.03], rtol=1e-3)
