@@ -8,7 +8,9 @@ through the damper's coil dynamics (`jaxmr.dampers.current`) where the damper ha
 The semi-active condition. An MR damper can only resist the relative motion
 ($F v \ge 0$). Skyhook asks for $F = c_{sky}\dot z_s$, which it can deliver only when
 $\dot z_s v > 0$; the smoothed switch is $\sigma(\dot z_s v / s^2)$ with
-$\sigma(u) = \tfrac12(1 + \tanh u)$ and the product scale $s^2$ [m²/s²].
+$\sigma(u) = \tfrac12(1 + \tanh u)$ and the product scale $s^2$ [m²/s²]. Clipped-optimal
+control (`ClippedOptimal`) switches on the power $F_d v$ of its LQR force demand, at the scale
+$s_F s_v$ [W] of its force and velocity smoothings.
 """
 
 import abc
@@ -16,9 +18,11 @@ import abc
 import equinox as eqx
 import jax
 import jax.numpy as jnp
+import numpy as np
 
 from ._numerics import smooth_abs, smooth_min, smooth_step
-from ._validation import check_less, check_nonnegative, check_positive, check_range
+from ._validation import check_less, check_nonnegative, check_positive, check_range, concrete
+from .lqr import quarter_car_lqr
 from .vehicles import Measurements
 
 
@@ -186,29 +190,130 @@ class PositionProportional(AbstractController):
         return self.gain * m.travel**2
 
 
-class ClippedOptimal(AbstractController):
-    r"""Clipped-optimal (LQR) control: the desired force $F_d = -K y$ of a full-state
-    feedback on $y = [x, \dot z_s, x_u, \dot z_u]$ ($x_u$ the tyre deflection is not
-    measured; the travel stands in) is realised only where the damper can resist
-    ($F_d v > 0$), with $i = F_d / k_F$ for a force-per-current slope $k_F$ [N/A].
-    `gains` are the LQR gains $K$ [N/m, N·s/m, N/m, N·s/m]."""
+def _float_array(value):
+    arr = jnp.asarray(value)
+    return arr if jnp.issubdtype(arr.dtype, jnp.inexact) else arr.astype(float)
 
-    gains: jnp.ndarray
+
+class ClippedOptimal(AbstractController):
+    r"""Clipped-optimal control: an optimal (LQR) force demand, realised only where the
+    semi-active damper can produce it (Dyke et al. 1996; Hrovat 1997).
+
+    The desired damper force is the full-state feedback $F_d = -K y$ on
+    $y = [x, \dot z_s, z_u - z_r, \dot z_u]$ (travel, sprung velocity, tyre deflection,
+    unsprung velocity); like the damper force, $F_d$ is the force against the motion
+    (DESIGN.md §3: $F_d v > 0$ is dissipative). A semi-active damper can only dissipate,
+    so the demand is realised only where $F_d v > 0$; there the current is $|F_d|/k_F$ for
+    a force-per-current slope $k_F$ [N/A], elsewhere zero:
+
+    $$i = \frac{|F_d|_{s_F}}{k_F}\,\sigma\!\left(\frac{F_d v}{s_F s_v}\right),\qquad
+      \sigma(u) = \tfrac12(1 + \tanh u),$$
+
+    with $|\cdot|_{s_F}$ the smooth absolute value of width $s_F$ (`force_smoothing`
+    [N]) and the switch on the power $F_d v$ [W] at the scale $s_F s_v$ (`velocity_smoothing`
+    $s_v$ [m/s]). The tyre deflection is not measured on a real car: the law assumes an
+    ideal observer (`jaxmr.vehicles.Measurements.tyre_deflection`). `ClippedOptimal.lqr`
+    computes $K$ for a quarter car (`jaxmr.lqr.quarter_car_lqr`).
+
+    **Fields:**
+    - `gains`: $K$ [N/m, N·s/m, N/m, N·s/m], shape `(4,)`, a differentiable field
+      (a passive damper $c$ would be $K = [0, -c, 0, c]$).
+    - `force_per_current`: $k_F$ [N/A], > 0: the MR force per ampere about the operating
+      point (the field-dependent force only; a zero-field viscous part belongs in the
+      plant, `passive_damping` of `lqr`).
+    - `force_smoothing`: $s_F$ [N], > 0 (default 10 N: the current follows $|F_d|$
+      within 0.5 % beyond 3 $s_F$).
+    - `velocity_smoothing`: $s_v$ [m/s], > 0 (default 0.01 m/s, the switch scale of
+      `Skyhook`; with $s_F$ the switch turns on over $|F_d v| \lesssim 0.1$ W, e.g.
+      within 1 mm/s of $v = 0$ at $F_d$ = 100 N). The switch's slope
+      $\partial i/\partial v \approx F_d^2/(2 k_F s_F s_v)$ bounds the explicit step where
+      the current acts on the force without coil lag: tighten both scales with care.
+    - `max_current` [A], `current_smoothing` [A]: the saturation (`AbstractController`).
+
+    ??? cite
+        S. J. Dyke, B. F. Spencer, M. K. Sain, J. D. Carlson, "Modeling and control of
+        magnetorheological dampers for seismic response reduction", Smart Mater. Struct.
+        5 (1996) 565–575 (clipped-optimal control).
+        D. Hrovat, "Survey of advanced suspension developments and related optimal
+        control applications", Automatica 33(10) (1997) 1781–1817.
+    """
+
+    gains: jnp.ndarray = eqx.field(converter=_float_array)
     force_per_current: float = 500.0
-    switch_scale: float = 1.0
+    force_smoothing: float = 10.0
+    velocity_smoothing: float = 0.01
     max_current: float = 3.0
     current_smoothing: float = 0.02
 
     def __check_init__(self):
         _check_common(self)
+        if self.gains.shape != (4,):
+            raise ValueError(
+                "gains must have shape (4,) (travel, sprung velocity, tyre deflection, "
+                f"unsprung velocity); got shape {self.gains.shape}"
+            )
+        gains = concrete(self.gains)
+        if gains is not None and not np.all(np.isfinite(gains)):
+            raise ValueError(f"gains must be finite [N/m, N·s/m, N/m, N·s/m]; got {gains}")
         check_positive("force_per_current", self.force_per_current, unit="N/A")
-        check_positive("switch_scale", self.switch_scale, unit="N·m/s")
+        check_positive("force_smoothing", self.force_smoothing, unit="N")
+        check_positive("velocity_smoothing", self.velocity_smoothing, unit="m/s")
+
+    @classmethod
+    def lqr(
+        cls,
+        car,
+        *,
+        force_per_current=500.0,
+        max_current=3.0,
+        force_smoothing=10.0,
+        velocity_smoothing=0.01,
+        current_smoothing=0.02,
+        **weights,
+    ):
+        r"""Clipped-optimal control with the LQR gains of the quarter car `car`.
+
+        **Arguments:**
+        - `car`: a `jaxmr.vehicles.QuarterCar`.
+        - `force_per_current`, `max_current`, `force_smoothing`, `velocity_smoothing`,
+          `current_smoothing`: the fields of `ClippedOptimal`.
+        - `**weights`: passed to `jaxmr.lqr.quarter_car_lqr`: `acceleration_weight`
+          $\rho_a$ [s⁴/m²], `travel_weight` $\rho_x$ [1/m²], `tyre_weight` $\rho_t$
+          [1/m²], `force_weight` $r$ [1/N²], `passive_damping` [N·s/m] (see there for
+          the cost and the defaults).
+
+        **Returns:** a `ClippedOptimal` whose `gains` stay differentiable in the weights
+        and the car's fields (implicitly through the Riccati solve).
+        """
+        return cls(
+            gains=quarter_car_lqr(car, **weights),
+            force_per_current=force_per_current,
+            force_smoothing=force_smoothing,
+            velocity_smoothing=velocity_smoothing,
+            max_current=max_current,
+            current_smoothing=current_smoothing,
+        )
+
+    def desired_force(self, m: Measurements):
+        """The LQR force demand $F_d = -K y$ [N] (against the motion)."""
+        if m.tyre_deflection is None:
+            raise ValueError(
+                "ClippedOptimal needs Measurements.tyre_deflection (full-state feedback); "
+                "got None: the vehicle or the caller provides no tyre deflection"
+            )
+        y = jnp.stack(
+            jnp.broadcast_arrays(
+                m.travel, m.sprung_velocity, m.tyre_deflection, m.unsprung_velocity
+            ),
+            axis=-1,
+        )
+        return -(y @ self.gains)
 
     def demand(self, m):
-        y = jnp.stack([m.travel, m.sprung_velocity, m.travel, m.unsprung_velocity])
-        fd = -jnp.dot(self.gains, y)
-        on = smooth_step(fd * m.relative_velocity / self.switch_scale, 1.0)
-        return smooth_abs(fd, self.switch_scale) / self.force_per_current * on
+        fd = self.desired_force(m)
+        power_scale = self.force_smoothing * self.velocity_smoothing
+        on = smooth_step(fd * m.relative_velocity / power_scale, 1.0)
+        return smooth_abs(fd, self.force_smoothing) / self.force_per_current * on
 
 
 class NeuralPolicy(AbstractController):

@@ -36,15 +36,15 @@ GRAVITY = 9.80665
 class Measurements(eqx.Module):
     """Signals a controller may use (all SI): sprung and unsprung absolute velocity [m/s],
     suspension travel x [m], relative velocity v [m/s] and tyre deflection
-    $z_u - z_r$ [m] (zero for systems without a tyre). The tyre deflection is not measured
-    on a real car; full-state feedback (`jaxmr.control.ClippedOptimal`) assumes an ideal
-    observer of it."""
+    $z_u - z_r$ [m] (zero for systems without a tyre, `None` where not given). The tyre
+    deflection is not measured on a real car; full-state feedback
+    (`jaxmr.control.ClippedOptimal`) assumes an ideal observer of it."""
 
     sprung_velocity: jnp.ndarray
     unsprung_velocity: jnp.ndarray
     travel: jnp.ndarray
     relative_velocity: jnp.ndarray
-    tyre_deflection: jnp.ndarray | float = 0.0
+    tyre_deflection: jnp.ndarray | None = None
 
 
 class Responses(eqx.Module):

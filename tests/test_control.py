@@ -29,10 +29,11 @@ from jaxmr.vehicles import Measurements
 LN2 = math.log(2.0)
 
 
-def _m(sprung=0.0, unsprung=0.0, travel=0.0, relative=None):
+def _m(sprung=0.0, unsprung=0.0, travel=0.0, relative=None, tyre=0.0):
     """Measurements; the relative velocity defaults to sprung − unsprung."""
     relative = sprung - unsprung if relative is None else relative
-    return Measurements(*(jnp.asarray(float(v)) for v in (sprung, unsprung, travel, relative)))
+    values = (sprung, unsprung, travel, relative, tyre)
+    return Measurements(*(jnp.asarray(float(v)) for v in values))
 
 
 def _grid():
@@ -41,7 +42,8 @@ def _grid():
     speeds = np.concatenate([-speeds[1:], speeds])
     travels = np.array([-0.2, -0.05, -0.01, -1e-4, 0.0, 1e-4, 0.01, 0.05, 0.2])
     pts = np.array(list(itertools.product(speeds, speeds, travels, speeds[::2])))
-    return Measurements(*(jnp.asarray(pts[:, j]) for j in range(4)))
+    tyre = np.resize(0.1 * travels[::-1], len(pts))  # tyre deflections cycling ±20 mm
+    return Measurements(*(jnp.asarray(pts[:, j]) for j in range(4)), jnp.asarray(tyre))
 
 
 def _controllers():
@@ -60,6 +62,7 @@ def _controllers():
         "position_1": PositionProportional(gain=20.0, order=1),
         "position_2": PositionProportional(gain=300.0, order=2),
         "clipped_optimal": ClippedOptimal(gains=jnp.array([2e4, 3e3, -1e4, -500.0])),
+        "clipped_optimal_lqr_like": ClippedOptimal(gains=jnp.array([4.5e3, -2.9e3, 2.1e3, 800.0])),
         "neural": NeuralPolicy(jax.random.key(0), width=8, depth=2),
     }
 
@@ -140,7 +143,11 @@ def test_groundhook_mirrors_skyhook():
     """Groundhook on (ż_u, v) is skyhook on (−ż_u, v): on while ż_u v < 0."""
     meas = _grid()
     mirrored = Measurements(
-        -meas.unsprung_velocity, meas.sprung_velocity, meas.travel, meas.relative_velocity
+        -meas.unsprung_velocity,
+        meas.sprung_velocity,
+        meas.travel,
+        meas.relative_velocity,
+        meas.tyre_deflection,
     )
     ground = _on_grid(Groundhook(gain=15.0), meas)
     sky = _on_grid(Skyhook(gain=15.0), mirrored)
@@ -183,6 +190,73 @@ def test_position_skyhook_scales_with_travel():
     assert float(ctrl(m)) == pytest.approx(1.5, rel=1e-8)
     plain = PositionSkyhook(skyhook=sky, position_gain=0.0)
     assert float(plain(m)) == float(sky(m))
+
+
+def test_clipped_optimal_semi_active_condition():
+    """i = |F_d|/k_F (saturated at I_max) where F_d v > 0, zero where F_d v < 0, with
+    F_d = −K [x, ż_s, z_u − z_r, ż_u]."""
+    gains = jnp.array([4.5e3, -2.9e3, 2.1e3, 800.0])
+    ctrl = ClippedOptimal(gains=gains, force_per_current=400.0, max_current=3.0)
+    meas = _grid()
+    out = np.asarray(_on_grid(ctrl, meas))
+    y = np.stack(
+        [meas.travel, meas.sprung_velocity, meas.tyre_deflection, meas.unsprung_velocity], -1
+    )
+    fd = -(y @ np.asarray(gains))
+    np.testing.assert_allclose(_on_grid(ctrl.desired_force, meas), fd, rtol=1e-14, atol=1e-11)
+    power = fd * np.asarray(meas.relative_velocity)
+    band = ctrl.force_smoothing * ctrl.velocity_smoothing  # 0.1 W
+    wanted = np.abs(fd) / ctrl.force_per_current
+    off = power < -25 * band
+    on = (power > 25 * band) & (np.abs(fd) > 10 * ctrl.force_smoothing)
+    inside = on & (wanted > 0.5) & (wanted < ctrl.max_current - 0.5)
+    saturated = on & (wanted > ctrl.max_current + 0.5)
+    assert off.sum() > 1000 and inside.sum() > 100 and saturated.sum() > 1000
+    assert np.all(out[off] <= 1e-15)
+    np.testing.assert_allclose(out[inside], wanted[inside], rtol=1e-8)
+    np.testing.assert_allclose(out[saturated], ctrl.max_current, rtol=1e-12)
+    # each entry of y is read in its slot (tyre deflection third)
+    for j, name in enumerate(["travel", "sprung", "tyre", "unsprung"]):
+        values = {"sprung": 0.0, "unsprung": 0.0, "travel": 0.0, "tyre": 0.0}
+        values[name] = 0.01
+        m = _m(values["sprung"], values["unsprung"], values["travel"], 0.0, values["tyre"])
+        assert float(ctrl.desired_force(m)) == pytest.approx(-0.01 * float(gains[j]), rel=1e-14)
+    # an example: x = 1 cm, ż_s = 0.2 m/s, ż_u = −0.05 m/s (v = 0.25) → F_d = 575 N, 1.4375 A
+    m = _m(0.2, -0.05, 0.01, tyre=0.0)
+    assert float(ctrl.desired_force(m)) == pytest.approx(-45.0 + 580.0 + 40.0, rel=1e-14)
+    assert float(ctrl(m)) == pytest.approx(575.0 / 400.0, rel=1e-10)
+    assert float(ctrl(_m(-0.2, 0.05, -0.01))) == pytest.approx(575.0 / 400.0, rel=1e-10)
+    assert float(ctrl(_m(0.2, -0.05, 0.01, relative=-0.25))) <= 1e-15  # F_d v < 0: off
+
+
+def test_clipped_optimal_passive_gains_are_always_on():
+    """K = [0, −c, 0, c] asks for the passive force F_d = c v: always dissipative, so the
+    current is c|v|/k_F everywhere beyond the smoothing."""
+    c, kf = 1500.0, 1000.0
+    ctrl = ClippedOptimal(gains=jnp.array([0.0, -c, 0.0, c]), force_per_current=kf)
+    for zs, zu in [(0.3, 0.1), (-0.2, 0.1), (0.05, 0.9), (-0.5, -0.8)]:
+        v = zs - zu
+        assert float(ctrl.desired_force(_m(zs, zu, 0.02, tyre=0.003))) == pytest.approx(c * v)
+        assert float(ctrl(_m(zs, zu, 0.02, tyre=0.003))) == pytest.approx(
+            min(c * abs(v) / kf, 3.0), abs=1e-9 + (abs(c * v / kf - 3.0) < 0.5) * 0.02 * LN2
+        )
+
+
+def test_clipped_optimal_batched_measurements_without_vmap():
+    ctrl = ClippedOptimal(gains=jnp.array([4.5e3, -2.9e3, 2.1e3, 800.0]))
+    meas = _grid()
+    # a scalar tyre deflection broadcasts over batched measurements
+    flat = Measurements(meas.sprung_velocity, meas.unsprung_velocity, meas.travel,
+                        meas.relative_velocity, jnp.asarray(0.0))  # fmt: skip
+    np.testing.assert_allclose(
+        eqx.filter_jit(ctrl)(flat),
+        _on_grid(ctrl, eqx.tree_at(lambda m: m.tyre_deflection, meas, 0.0 * meas.travel)),
+        rtol=1e-14,
+        atol=1e-15,
+    )
+    # full-state feedback needs the tyre deflection
+    with pytest.raises(ValueError, match="tyre_deflection"):
+        ctrl(Measurements(*(jnp.asarray(0.1) for _ in range(4))))
 
 
 def test_neural_policy_runs_and_differentiates():
@@ -235,14 +309,23 @@ _GAIN_CASES = {
         ClippedOptimal(gains=jnp.array([2e4, 3e3, -1e4, -500.0])),
         lambda c: c.gains,
     ),
+    "clipped_optimal.force_smoothing": (
+        ClippedOptimal(gains=jnp.array([4.5e3, -2.9e3, 2.1e3, 800.0])),
+        lambda c: c.force_smoothing,
+    ),
+    "clipped_optimal.velocity_smoothing": (
+        ClippedOptimal(gains=jnp.array([4.5e3, -2.9e3, 2.1e3, 800.0])),
+        lambda c: c.velocity_smoothing,
+    ),
 }
 
 _POINTS = [
     _m(0.0, 0.0, 0.0, 0.0),  # exactly at rest
-    _m(0.0, 0.0, 0.02, 0.0),  # zero velocity, deflected
+    _m(0.0, 0.0, 0.02, 0.0, 0.002),  # zero velocity, deflected
     _m(0.005, -0.003, 0.01, 0.008),  # inside the switching band
-    _m(0.1, -0.05, 0.02, 0.15),  # on
-    _m(0.1, 0.3, -0.03, -0.2),  # off for skyhook, on for groundhook
+    _m(0.1, -0.05, 0.02, 0.15, -0.003),  # on
+    _m(0.1, 0.3, -0.03, -0.2, 0.004),  # off for skyhook, on for groundhook
+    _m(1e-3, 1e-3, 0.0, 1e-5, 1e-5),  # clipped optimal: F_d v inside its power band
 ]
 
 
@@ -263,9 +346,13 @@ def test_measurement_gradients_finite_at_rest(name):
     ctrl = _controllers()[name]
 
     def f(y):
-        return ctrl(Measurements(y[0], y[1], y[2], y[3]))
+        return ctrl(Measurements(y[0], y[1], y[2], y[3], y[4]))
 
-    for y in (jnp.zeros(4), jnp.array([0.0, 0.0, 0.02, 0.0]), jnp.array([1e-9, -1e-9, 0.0, 2e-9])):
+    for y in (
+        jnp.zeros(5),
+        jnp.array([0.0, 0.0, 0.02, 0.0, 0.001]),
+        jnp.array([1e-9, -1e-9, 0.0, 2e-9, 1e-9]),
+    ):
         g = jax.grad(f)(y)
         assert bool(jnp.all(jnp.isfinite(g))), (name, y, g)
 
@@ -293,6 +380,15 @@ def test_measurement_gradients_finite_at_rest(name):
         (lambda: PositionProportional(order=3), "order"),
         (lambda: PositionProportional(max_current=0.0), "max_current"),
         (lambda: ClippedOptimal(gains=jnp.zeros(4), force_per_current=0.0), "force_per_current"),
+        (lambda: ClippedOptimal(gains=jnp.zeros(4), force_smoothing=0.0), "force_smoothing"),
+        (lambda: ClippedOptimal(gains=jnp.zeros(4), force_smoothing=-1.0), "force_smoothing"),
+        (lambda: ClippedOptimal(gains=jnp.zeros(4), velocity_smoothing=0.0), "velocity_smoothing"),
+        (
+            lambda: ClippedOptimal(gains=jnp.zeros(4), velocity_smoothing=float("nan")),
+            "velocity_smoothing",
+        ),
+        (lambda: ClippedOptimal(gains=jnp.zeros(3)), "gains"),
+        (lambda: ClippedOptimal(gains=jnp.array([0.0, float("inf"), 0.0, 0.0])), "gains"),
         (lambda: NeuralPolicy(jax.random.key(0), max_current=-1.0), "max_current"),
     ],
 )
