@@ -15,6 +15,7 @@ from . import magnetics as magnetics
 from . import materials as materials
 from . import metrics as metrics
 from . import montecarlo as montecarlo
+from . import parallel as parallel
 from . import rig as rig
 from . import roads as roads
 from . import systems as systems

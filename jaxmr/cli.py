@@ -207,6 +207,10 @@ def run_design(args):
     n_roads = problem.roads.t.shape[0]
     print(f"  {n_roads} training roads, {n_roads} held-out roads, "
           f"{problem.substeps} RK4 sub-steps per 1 ms sample", flush=True)  # fmt: skip
+    if problem.sharded:
+        import jax
+
+        print(f"  road batch sharded over {jax.device_count()} devices", flush=True)
     out.mkdir(parents=True, exist_ok=True)
     result = design.optimize(
         problem,

@@ -33,7 +33,7 @@ import jax.numpy as jnp
 import numpy as np
 import optax
 
-from . import control, roads
+from . import control, parallel, roads
 from ._numerics import softplus
 from ._validation import check_positive
 from .dampers import DisplacementSensitive
@@ -130,7 +130,9 @@ class DesignProblem(eqx.Module):
     `base_controller`, `roads` (a batched `jaxmr.roads.Road`), `heldout_roads`,
     `limits` (`Limits`), `substeps` (RK4 sub-steps, static), `penalty` μ (an array, so
     that changing it reuses the compiled loss), `violation_smoothing`, `reference_comfort`
-    $J_0$ [m/s²] (an array), `table_size` (static).
+    $J_0$ [m/s²] (an array), `table_size` (static), `sharded` (static: run the per-road
+    simulations with the road batch sharded over all devices, `jaxmr.parallel.batch_map`;
+    the loss and its gradient are then both sharded).
     """
 
     parameters: tuple = eqx.field(static=True)
@@ -145,6 +147,7 @@ class DesignProblem(eqx.Module):
     violation_smoothing: float = 0.01
     reference_comfort: float = 1.0
     table_size: tuple = eqx.field(static=True, default=(17, 9))
+    sharded: bool = eqx.field(static=True, default=False)
 
     # --- parameter maps ----------------------------------------------------------------
 
@@ -186,12 +189,20 @@ class DesignProblem(eqx.Module):
     # --- evaluation -----------------------------------------------------------------------
 
     def evaluate(self, u, road_batch=None, system=None):
-        """Per-road responses (`SimulationResult` with a batch axis, `save=False`)."""
+        """Per-road responses (`SimulationResult` with a batch axis, `save=False`).
+
+        With `sharded` the road batch is split over all devices (padded when it does not
+        divide among them, the padding dropped from the result); the vehicle, damper and
+        controller, traced functions of `u`, reach every shard as replicated inputs."""
         road_batch = self.roads if road_batch is None else road_batch
         damper, ctrl = self.system(u) if system is None else system
-        return jax.vmap(
-            lambda r: simulate(self.vehicle, damper, r, ctrl, substeps=self.substeps, save=False)
-        )(road_batch)
+        n_sub = self.substeps
+
+        def one(road, vehicle, damper, ctrl):
+            return simulate(vehicle, damper, road, ctrl, substeps=n_sub, save=False)
+
+        mesh = parallel.batch_mesh() if self.sharded else None
+        return parallel.batch_map(one, mesh)(road_batch, self.vehicle, damper, ctrl)
 
     def comfort(self, u, road_batch=None):
         """Expected Wk-weighted RMS sprung acceleration over the road batch [m/s²]."""
@@ -278,6 +289,13 @@ def road_batch(classes, speeds, realisations, duration, dt, key):
                                                    key=k))(keys, g, vs)  # fmt: skip
 
 
+@eqx.filter_jit
+def _comfort(problem, u):
+    """`problem.comfort(u)`, compiled once per problem structure (reused by every
+    `default_problem` call with the same road grid)."""
+    return problem.comfort(u)
+
+
 def default_problem(
     *,
     classes=("B", "C", "D"),
@@ -289,6 +307,7 @@ def default_problem(
     limits=None,
     penalty=30.0,
     velocity_smoothing=0.01,
+    sharded=None,
 ):
     """The main job's problem: NDS-MRD + smoothed skyhook on a passenger quarter car.
 
@@ -299,11 +318,18 @@ def default_problem(
     changes the comfort metric by under 1 % against the rig's 2 mm/s (0.8 % on the
     smoothest road, class B at 10 m/s; `tests/test_design.py` checks it) and allows a
     2.3× larger explicit step.
+
+    `sharded`: shard the road batch of the loss and its gradient over all devices
+    (`DesignProblem.sharded`); `None` shards when `jax.device_count() > 1`.
     """
     check_positive("duration", duration, unit="s")
     check_positive("dt", dt, unit="s")
     if realisations < 1:
         raise ValueError(f"realisations must be ≥ 1; got {realisations}")
+    if sharded not in (None, True, False):
+        raise ValueError(f"sharded must be None, True or False; got {sharded!r}")
+    if sharded is None:
+        sharded = jax.device_count() > 1
     vehicle = QuarterCar()
     base = DisplacementSensitive(velocity_smoothing=velocity_smoothing, slices_per_pole=2)
     ctrl = control.Skyhook(gain=20.0, max_current=2.5)
@@ -322,8 +348,9 @@ def default_problem(
         substeps=n,
         penalty=jnp.asarray(penalty, dtype=float),
         reference_comfort=jnp.asarray(1.0, dtype=float),
+        sharded=bool(sharded),
     )
-    j0 = float(eqx.filter_jit(lambda p, u: p.comfort(u))(problem, problem.init_params))
+    j0 = float(_comfort(problem, problem.init_params))
     return eqx.tree_at(lambda p: p.reference_comfort, problem, jnp.asarray(j0, dtype=float))
 
 
@@ -368,7 +395,9 @@ DEFAULT_OPTIMIZER = optax.adam(0.08)
 @eqx.filter_jit
 def loss_and_grad(problem, params):
     """(loss, comfort, constraints, ∇loss) of `problem` at `params`, compiled once per
-    problem structure (its float fields, `penalty` included, are traced)."""
+    problem structure (its float fields, `penalty` included, are traced). With
+    `problem.sharded` the gradient is sharded like the loss: it differentiates `parts`
+    through the `shard_map` of `evaluate`."""
 
     def f(u):
         j, g, loss = problem.parts(u)

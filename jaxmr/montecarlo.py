@@ -3,8 +3,9 @@ r"""Monte Carlo studies: damper configurations over a grid of random ISO 8608 ro
 `study` runs every configuration (a damper and an optional controller) over the grid
 road class × speed × realisation, each configuration in one vmapped call of the fixed-step
 engine (`save=False`, DESIGN.md §8), optionally sharded over devices with `jax.shard_map`
-along the batch axis. All configurations see the same roads (common random numbers), so
-differences between them are not blurred by road-to-road scatter.
+along the batch axis (`jaxmr.parallel.batch_map`). All configurations see the same roads
+(common random numbers), so differences between them are not blurred by road-to-road
+scatter.
 
 Per configuration and cell (class, speed) the result holds, for each metric, the mean, the
 sample standard deviation $s$ (ddof 1), the 5/50/95 % percentiles and the half-width
@@ -28,6 +29,7 @@ import jax.numpy as jnp
 import numpy as np
 from scipy import stats as _stats
 
+from . import parallel
 from . import roads as _roads
 from ._validation import check_positive
 from .design import road_batch
@@ -231,25 +233,18 @@ def _cell_statistics(x, confidence):
     }
 
 
-def _batched_metrics(vehicle, damper, controller, substeps, mesh):
-    """A jitted function: batched `Road` → metrics array (batch, len(METRICS))."""
+@eqx.filter_jit
+def _metrics(batch, vehicle, damper, controller, substeps, mesh):
+    """Batched `Road` → metrics array (batch, len(METRICS)), sharded over `mesh` (or not,
+    when `None`) by `parallel.batch_map`; compiled once per configuration structure."""
 
-    def one(road):
+    def one(road, vehicle, damper, controller):
         out = simulate(vehicle, damper, road, controller, substeps=substeps, save=False)
         dtype = out.integrals.dtype
         return jnp.stack([jnp.asarray(getattr(out, m), dtype=dtype) for m in METRICS])
 
-    fn = jax.vmap(one)
-    if mesh is not None:
-        spec = jax.sharding.PartitionSpec("batch")
-        fn = jax.shard_map(fn, mesh=mesh, in_specs=spec, out_specs=spec, check_vma=False)
-    return eqx.filter_jit(fn)
-
-
-def _pad(tree, pad):
-    return jax.tree_util.tree_map(
-        lambda x: jnp.concatenate([x, jnp.repeat(x[-1:], pad, axis=0)]), tree
-    )
+    values = parallel.batch_map(one, mesh)(batch, vehicle, damper, controller)
+    return parallel.replicated(values, mesh)
 
 
 def study(
@@ -321,19 +316,14 @@ def study(
     n_dev = jax.device_count()
     if sharded is None:
         sharded = n_dev > 1 and n_batch % n_dev == 0
-    mesh, pad = None, 0
-    if sharded:
-        mesh = jax.make_mesh((n_dev,), ("batch",), axis_types=(jax.sharding.AxisType.Auto,))
-        pad = (-n_batch) % n_dev
-        if pad:
-            batch = _pad(batch, pad)
+    mesh = parallel.batch_mesh() if sharded else None
 
     shape = (len(classes), len(speeds), realisations)
     samples, statistics, substeps = {}, {}, {}
     for name, (damper, controller) in configurations.items():
         n_sub = stable_substeps(vehicle, damper, dt, controller)
-        values = _batched_metrics(vehicle, damper, controller, n_sub, mesh)(batch)
-        values = np.asarray(values, dtype=np.float64)[:n_batch]
+        values = _metrics(batch, vehicle, damper, controller, n_sub, mesh)
+        values = np.asarray(values, dtype=np.float64)
         samples[name] = {m: values[:, k].reshape(shape) for k, m in enumerate(METRICS)}
         statistics[name] = {m: _cell_statistics(samples[name][m], confidence) for m in METRICS}
         substeps[name] = n_sub
