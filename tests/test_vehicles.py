@@ -147,3 +147,17 @@ def test_step_limit_probe_stays_in_the_working_travel():
     assert x.max() - x.min() == pytest.approx(float(rig.stroke), rel=1e-3)
     x_car = np.asarray(probe_motion(mr.QuarterCar()).x)
     np.testing.assert_allclose([x_car.min(), x_car.max()], [-0.03, 0.03], rtol=1e-3)
+
+
+def test_half_car_in_a_study_reads_each_roads_speed():
+    # the rear-wheel delay of every cell follows that cell's speed: the study's values equal
+    # direct simulations of HalfCar(speed=v) on the same roads
+    damper = mr.dampers.Linear(damping=1500.0)
+    kw = dict(classes=("C",), speeds=(10.0, 30.0), realisations=1, duration=0.5, dt=1e-3)
+    res = mr.study({"linear": (damper, None)}, vehicle=HalfCar(), seed=4, sharded=False, **kw)
+    batch = mr.design.road_batch(kw["classes"], kw["speeds"], 1, 0.5, 1e-3, jax.random.key(4))
+    for j, v in enumerate(kw["speeds"]):
+        road = jax.tree.map(lambda x, j=j: x[j], batch)
+        out = run(HalfCar(speed=v), damper, road, substeps=res.substeps["linear"], save=False)
+        got = res.samples["linear"]["weighted_rms_acceleration"][0, j, 0]
+        assert got == pytest.approx(float(out.weighted_rms_acceleration), rel=1e-12)
