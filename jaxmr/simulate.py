@@ -150,7 +150,7 @@ def _from_rest(road):
     return eqx.tree_at(lambda r: r.height, road, road.height - road.height[..., :1])
 
 
-def _rk4_engine(system, road, substeps, save):
+def _rk4_engine(system, road, substeps, save, remat):
     h = road.dt / substeps
     y0 = system.init_state()
     inputs = lambda time: system.vehicle.road_input(road, time)
@@ -172,6 +172,11 @@ def _rk4_engine(system, road, substeps, save):
             return y_next, system.evaluate(y_next, *inputs(road.t[k + 1]))[1]
         return y_next, None
 
+    if remat:
+        # reverse mode keeps only the state at each road sample and recomputes the
+        # sub-steps inside an interval: memory O(samples × states), not O(steps × stages ×
+        # every intermediate of the damper law)
+        interval = jax.checkpoint(interval)
     n = road.t.shape[0]
     y_end, outs = jax.lax.scan(interval, y0, jnp.arange(n - 1))
     if save:
@@ -287,6 +292,7 @@ def simulate(
     substeps=None,
     save=True,
     weighting="Wk",
+    remat=True,
     solver=None,
     stepsize_controller=None,
     adjoint=None,
@@ -306,6 +312,11 @@ def simulate(
     - `save`: store time series on the road grid (`False` keeps only the integrals:
       use it for large batches, DESIGN.md §8).
     - `weighting`: frequency weighting of the comfort integrals (`"Wk"`, `"Wd"`, ...).
+    - `remat`: for `"rk4"`, rematerialise each road interval in reverse mode
+      (`jax.checkpoint`): a gradient then stores one state per road sample and recomputes
+      the sub-steps, which bounds its memory for long roads and large batches (a batch of
+      64 tabulated NDS-MRD runs of 10 s needed 45 GB without it) at the cost of one more
+      forward pass. No effect on the forward pass.
     - `solver`, `stepsize_controller`, `adjoint`, `max_steps`, `dt0`: for `"diffrax"`
       (defaults: Tsit5, PID rtol 1e-8 atol 1e-10 with `dtmax` = the road step,
       `RecursiveCheckpointAdjoint`). An adaptive controller must not step over the road's
@@ -334,7 +345,7 @@ def simulate(
     )
     road = _from_rest(road)
     if engine == "rk4":
-        y_end, outs = _rk4_engine(system, road, substeps, save)
+        y_end, outs = _rk4_engine(system, road, substeps, save, remat)
     else:
         y_end, outs = _diffrax_engine(
             system,
