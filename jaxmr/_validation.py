@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 
 import jax
+import jax.numpy as jnp
 import numpy as np
 
 
@@ -23,6 +24,13 @@ def concrete(value) -> np.ndarray | None:
         return None
     except TypeError:
         return None
+
+
+def float_array(value):
+    """`value` as a JAX array of a floating dtype (integers and booleans become the default
+    float; floating inputs keep their precision)."""
+    arr = jnp.asarray(value)
+    return arr if jnp.issubdtype(arr.dtype, jnp.floating) else arr.astype(float)
 
 
 def _describe(arr: np.ndarray) -> str:

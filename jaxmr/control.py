@@ -21,7 +21,14 @@ import jax.numpy as jnp
 import numpy as np
 
 from ._numerics import smooth_abs, smooth_min, smooth_step
-from ._validation import check_less, check_nonnegative, check_positive, check_range, concrete
+from ._validation import (
+    check_less,
+    check_nonnegative,
+    check_positive,
+    check_range,
+    concrete,
+    float_array,
+)
 from .lqr import quarter_car_lqr
 from .vehicles import Measurements
 
@@ -190,11 +197,6 @@ class PositionProportional(AbstractController):
         return self.gain * m.travel**2
 
 
-def _float_array(value):
-    arr = jnp.asarray(value)
-    return arr if jnp.issubdtype(arr.dtype, jnp.inexact) else arr.astype(float)
-
-
 class ClippedOptimal(AbstractController):
     r"""Clipped-optimal control: an optimal (LQR) force demand, realised only where the
     semi-active damper can produce it (Dyke et al. 1996; Hrovat 1997).
@@ -238,7 +240,7 @@ class ClippedOptimal(AbstractController):
         control applications", Automatica 33(10) (1997) 1781–1817.
     """
 
-    gains: jnp.ndarray = eqx.field(converter=_float_array)
+    gains: jnp.ndarray = eqx.field(converter=float_array)
     force_per_current: float = 500.0
     force_smoothing: float = 10.0
     velocity_smoothing: float = 0.01

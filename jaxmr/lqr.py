@@ -50,7 +50,7 @@ import numpy as np
 import optimistix as optx
 from jax import lax
 
-from ._validation import check_nonnegative, concrete
+from ._validation import check_nonnegative, concrete, float_array
 from .vehicles import QuarterCar
 
 __all__ = [
@@ -64,13 +64,6 @@ __all__ = [
 
 # ---------------------------------------------------------------------------------------
 # Validation
-
-
-def _as_float(name, value):
-    arr = jnp.asarray(value)
-    if not jnp.issubdtype(arr.dtype, jnp.floating):
-        arr = arr.astype(float)
-    return arr
 
 
 def _check_shape(name, arr, shape):
@@ -103,7 +96,7 @@ def _check_positive_definite(name, arr):
 
 
 def _validate(A, B, Q, R, N):
-    A, B, Q, R = (_as_float(k, v) for k, v in zip("ABQR", (A, B, Q, R), strict=True))
+    A, B, Q, R = (float_array(v) for v in (A, B, Q, R))
     if A.ndim != 2 or A.shape[0] != A.shape[1] or A.shape[0] == 0:
         raise ValueError(f"A must be a non-empty square matrix (n, n); got shape {A.shape}")
     n = A.shape[0]
@@ -112,7 +105,7 @@ def _validate(A, B, Q, R, N):
     m = B.shape[1]
     _check_shape("Q", Q, (n, n))
     _check_shape("R", R, (m, m))
-    N = jnp.zeros((n, m), A.dtype) if N is None else _as_float("N", N)
+    N = jnp.zeros((n, m), A.dtype) if N is None else float_array(N)
     _check_shape("N", N, (n, m))
     for name, arr in zip("ABN", (A, B, N), strict=True):
         a = concrete(arr)

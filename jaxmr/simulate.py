@@ -120,6 +120,10 @@ class _System(eqx.Module):
         force, dyd = self.damper.force(x, v, command, yd)
         return command, force, dyd
 
+    def evaluate_on(self, y, road, time):
+        """`evaluate` at the vehicle's road input (`road_input`) at `time` [s]."""
+        return self.evaluate(y, *self.vehicle.road_input(road, time))
+
     def evaluate(self, y, zr, vr):
         """The state derivative and the instantaneous outputs at road input (zr, vr)."""
         yv, yd, yf = self.split(y)
@@ -153,8 +157,7 @@ def _from_rest(road):
 def _rk4_engine(system, road, substeps, save, remat):
     h = road.dt / substeps
     y0 = system.init_state()
-    inputs = lambda time: system.vehicle.road_input(road, time)
-    f = lambda y, time: system.evaluate(y, *inputs(time))[0]
+    f = lambda y, time: system.evaluate_on(y, road, time)[0]
 
     def interval(y, k):
         t0 = road.t[k]
@@ -169,7 +172,7 @@ def _rk4_engine(system, road, substeps, save, remat):
 
         y_next = jax.lax.fori_loop(0, substeps, rk4, y)
         if save:
-            return y_next, system.evaluate(y_next, *inputs(road.t[k + 1]))[1]
+            return y_next, system.evaluate_on(y_next, road, road.t[k + 1])[1]
         return y_next, None
 
     if remat:
@@ -180,14 +183,13 @@ def _rk4_engine(system, road, substeps, save, remat):
     n = road.t.shape[0]
     y_end, outs = jax.lax.scan(interval, y0, jnp.arange(n - 1))
     if save:
-        _, out0 = system.evaluate(y0, *inputs(road.t[0]))
+        _, out0 = system.evaluate_on(y0, road, road.t[0])
         outs = jax.tree.map(lambda a0, a: jnp.concatenate([a0[None], a]), out0, outs)
     return y_end, outs
 
 
 def _diffrax_engine(system, road, solver, stepsize_controller, adjoint, max_steps, dt0, save):
-    inputs = lambda time: system.vehicle.road_input(road, time)
-    field = lambda time, y, args: system.evaluate(y, *inputs(time))[0]
+    field = lambda time, y, args: system.evaluate_on(y, road, time)[0]
     saveat = diffrax.SaveAt(ts=road.t) if save else diffrax.SaveAt(t1=True)
     sol = diffrax.diffeqsolve(
         diffrax.ODETerm(field),
@@ -204,7 +206,7 @@ def _diffrax_engine(system, road, solver, stepsize_controller, adjoint, max_step
     y_end = sol.ys[-1]
     outs = None
     if save:
-        outs = jax.vmap(lambda y, time: system.evaluate(y, *inputs(time))[1])(sol.ys, road.t)
+        outs = jax.vmap(lambda y, time: system.evaluate_on(y, road, time)[1])(sol.ys, road.t)
     return y_end, outs
 
 

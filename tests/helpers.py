@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -41,3 +43,17 @@ def assert_grad_matches_fd(f, x, *, rtol=1e-6, atol=0.0, rel_step=None):
     assert np.all(np.isfinite(g)), f"non-finite gradient {g}"
     np.testing.assert_allclose(g, fd, rtol=rtol, atol=atol)
     return g, fd
+
+
+def forced_cpu_devices_env(count, *, fast_compile=False):
+    """The environment of a subprocess whose JAX sees `count` forced CPU devices.
+
+    `fast_compile` asks XLA for less optimised machine code, which halves the compile time
+    of large gradients and leaves what is computed unchanged."""
+    env = dict(os.environ)
+    flags = f" --xla_force_host_platform_device_count={count}"
+    if fast_compile:
+        flags += " --xla_backend_optimization_level=0 --xla_llvm_disable_expensive_passes=true"
+    env["XLA_FLAGS"] = env.get("XLA_FLAGS", "") + flags
+    env["JAX_PLATFORMS"] = "cpu"
+    return env

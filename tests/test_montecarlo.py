@@ -2,7 +2,6 @@
 the realisation count, sharded vs unsharded batches, argument checks and the outputs."""
 
 import json
-import os
 import subprocess
 import sys
 import textwrap
@@ -17,6 +16,8 @@ import jaxmr
 from jaxmr import control, montecarlo
 from jaxmr.dampers import DisplacementSensitive, Linear
 from jaxmr.design import road_batch
+
+from .helpers import forced_cpu_devices_env
 
 CLASSES = ("B", "D")
 SPEEDS = (10.0, 25.0)
@@ -169,9 +170,7 @@ _SHARDED = textwrap.dedent(
 
 
 def test_sharded_matches_unsharded():
-    env = dict(os.environ)
-    env["XLA_FLAGS"] = env.get("XLA_FLAGS", "") + " --xla_force_host_platform_device_count=4"
-    env["JAX_PLATFORMS"] = "cpu"
+    env = forced_cpu_devices_env(4)
     out = subprocess.run([sys.executable, "-c", _SHARDED], env=env, check=True,
                          capture_output=True, text=True, timeout=300)  # fmt: skip
     assert "MAXDIFF" in out.stdout

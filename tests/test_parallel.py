@@ -3,7 +3,6 @@ mesh, and the design loss and gradient sharded over 4 forced CPU devices against
 unsharded ones and a finite difference."""
 
 import json
-import os
 import subprocess
 import sys
 import textwrap
@@ -15,6 +14,8 @@ import numpy as np
 import pytest
 
 from jaxmr import design, parallel
+
+from .helpers import forced_cpu_devices_env
 
 
 def test_pad_batch_repeats_the_last_element():
@@ -82,15 +83,7 @@ def test_default_problem_rejects_a_bad_sharded_option():
 def _run_on_4_devices(script, *modes, fast_compile=False):
     """Run `script` (Python source; argv[1] = mode) in one subprocess per mode with 4
     forced CPU devices, in parallel; return {mode: the JSON it printed after RESULT}."""
-    env = dict(os.environ)
-    env["XLA_FLAGS"] = env.get("XLA_FLAGS", "") + " --xla_force_host_platform_device_count=4"
-    if fast_compile:
-        # less optimised machine code halves the compile time of a design gradient (every
-        # process compiles alike, and what is computed does not change)
-        env["XLA_FLAGS"] += (
-            " --xla_backend_optimization_level=0 --xla_llvm_disable_expensive_passes=true"
-        )
-    env["JAX_PLATFORMS"] = "cpu"
+    env = forced_cpu_devices_env(4, fast_compile=fast_compile)
     pipe = subprocess.PIPE
     start = lambda mode: subprocess.Popen(
         [sys.executable, "-c", script, mode], env=env, text=True, stdout=pipe, stderr=pipe
