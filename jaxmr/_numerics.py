@@ -1,8 +1,8 @@
 r"""Smooth, NaN-safe primitives shared by every physics layer.
 
 Regime changes (sign of the velocity, pre-/post-yield, laminar/turbulent, end stops,
-saturation) are regularised with an explicit scale so that gradients exist everywhere
-(DESIGN.md §3). Each function takes the scale as an argument; models expose it as a field
+saturation) are regularised with an explicit scale so that gradients exist everywhere.
+Each function takes the scale as an argument; models expose it as a field
 the user can tighten. The "double-where" trick keeps gradients finite where the raw
 expression (sqrt, division) is singular, also under `vmap`.
 """
@@ -60,6 +60,25 @@ def smooth_step(x, scale):
     return 0.5 * (1.0 + jnp.tanh(x / scale))
 
 
+def cubic_hermite(p0, m0, p1, m1, s):
+    r"""The cubic Hermite segment through $p_0$ (slope $m_0$) at $s = 0$ and $p_1$ (slope
+    $m_1$) at $s = 1$, at the local coordinate $s \in [0, 1]$, and its derivative
+    $\mathrm{d}/\mathrm{d}s$. Slopes are per unit of $s$ (multiply a slope per unit time by
+    the segment length). The one interpolation kernel of the package: roads, prescribed
+    rig motion, field tables and the current laws of hysteresis models differ only in
+    how they choose the slopes.
+
+    **Returns:** `(value, derivative)`, broadcast over the inputs.
+    """
+    s2 = s * s
+    s3 = s2 * s
+    value = (2 * s3 - 3 * s2 + 1) * p0 + (s3 - 2 * s2 + s) * m0
+    value = value + (-2 * s3 + 3 * s2) * p1 + (s3 - s2) * m1
+    slope = (6 * s2 - 6 * s) * p0 + (3 * s2 - 4 * s + 1) * m0
+    slope = slope + (-6 * s2 + 6 * s) * p1 + (3 * s2 - 2 * s) * m1
+    return value, slope
+
+
 def catmull_rom(values, u):
     r"""Cubic (Catmull–Rom) interpolation of samples on a uniform grid, $C^1$.
 
@@ -69,7 +88,7 @@ def catmull_rom(values, u):
 
     **Returns:** the interpolant at `u`, shape `values.shape[1:]`. Knot slopes are central
     differences, one-sided (linear extrapolation of the end pair) at the ends; the
-    interpolant passes through every sample.
+    interpolant passes through every sample (`cubic_hermite` with these slopes).
     """
     n = values.shape[0]
     u = jnp.clip(u, 0.0, n - 1.0)
@@ -79,11 +98,4 @@ def catmull_rom(values, u):
         [2 * values[:1] - values[1:2], values, 2 * values[-1:] - values[-2:-1]]
     )
     slopes = 0.5 * (padded[2:] - padded[:-2])
-    p0, p1, m0, m1 = values[i], values[i + 1], slopes[i], slopes[i + 1]
-    s2, s3 = s * s, s * s * s
-    return (
-        (2 * s3 - 3 * s2 + 1) * p0
-        + (s3 - 2 * s2 + s) * m0
-        + (-2 * s3 + 3 * s2) * p1
-        + (s3 - s2) * m1
-    )
+    return cubic_hermite(values[i], slopes[i], values[i + 1], slopes[i + 1], s)[0]
