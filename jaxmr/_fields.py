@@ -62,6 +62,8 @@ def quantity(
     """A numeric model field of unit `unit` whose values must lie in the interval from
     `low` to `high` (`low_open` / `high_open` exclude the bounds; infinite bounds admit
     only finite values). Converted with `as_float_array`; checked by `AbstractModel`."""
+    low_open = low_open or math.isinf(low)
+    high_open = high_open or math.isinf(high)
     meta = {_RANGE: (low, high, low_open, high_open, unit)}
     return eqx.field(default=default, converter=as_float_array, metadata=meta)
 
