@@ -1,4 +1,4 @@
-"""Throughput of the simulation engines and the cost of a gradient (DESIGN.md §8).
+"""Throughput of the simulation engines and the cost of a gradient.
 
     python benchmarks/engines.py [--quick] [--x64] [--out DIR]
 
@@ -21,20 +21,12 @@ import platform
 import time
 import timeit
 
+import diffrax
+import equinox as eqx
 import jax
+import jax.numpy as jnp
 
-_args = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-_args.add_argument("--quick", action="store_true", help="short roads, small batch")
-_args.add_argument("--x64", action="store_true", help="float64 instead of float32")
-_args.add_argument("--out", default="results", help="output folder")
-ARGS = _args.parse_args()
-jax.config.update("jax_enable_x64", ARGS.x64)
-
-import diffrax  # noqa: E402
-import equinox as eqx  # noqa: E402
-import jax.numpy as jnp  # noqa: E402
-
-import jaxmr as mr  # noqa: E402
+import jaxmr as mr
 
 
 def timed(f, repeat):
@@ -45,10 +37,20 @@ def timed(f, repeat):
     return compile_s, best
 
 
-def main():
-    duration = 2.0 if ARGS.quick else 10.0
-    batch = 8 if ARGS.quick else 64
-    repeat = 2 if ARGS.quick else 3
+def parse_args(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="short roads, small batch")
+    parser.add_argument("--x64", action="store_true", help="float64 instead of float32")
+    parser.add_argument("--out", default="results", help="output folder")
+    return parser.parse_args(argv)
+
+
+def main(argv=None):
+    args = parse_args(argv)
+    jax.config.update("jax_enable_x64", args.x64)
+    duration = 2.0 if args.quick else 10.0
+    batch = 8 if args.quick else 64
+    repeat = 2 if args.quick else 3
     car = mr.QuarterCar()
     keys = jax.random.split(jax.random.key(0), batch)
     roads = jax.vmap(lambda k: mr.roads.iso8608("C", speed=20.0, duration=duration, dt=1e-3,
@@ -65,10 +67,8 @@ def main():
     }
     for name, (damper, ctrl) in cases.items():
         n = mr.stable_substeps(car, damper, 1e-3, ctrl)
-        # float fields as arrays, so that the gradient reaches every damper parameter
-        damper = jax.tree.map(lambda x: jnp.asarray(x) if isinstance(x, float) else x, damper)
         fwd = eqx.filter_jit(lambda d, r, c=ctrl, n=n: jnp.mean(jax.vmap(
-            lambda rr: mr.simulate(car, d, rr, c, substeps=n, save=False)
+            lambda rr: mr.simulate(car, d, rr, c, engine=mr.engines.RK4Scan(n), save=False)
             .weighted_rms_acceleration)(r)))  # fmt: skip
 
         def grad_fn(d, r, fwd=fwd):
@@ -83,8 +83,8 @@ def main():
 
     one = jax.tree.map(lambda a: a[0], roads)
     damper = mr.dampers.Linear(damping=1500.0)
-    ref = eqx.filter_jit(lambda r: mr.simulate(car, damper, r, engine="diffrax", save=False,
-                                               stepsize_controller=diffrax.ConstantStepSize())
+    engine = mr.engines.Diffrax(stepsize_controller=diffrax.ConstantStepSize())
+    ref = eqx.filter_jit(lambda r: mr.simulate(car, damper, r, engine=engine, save=False)
                          .weighted_rms_acceleration)  # fmt: skip
     c_d, t_d = timed(lambda: ref(one), repeat)
     n_one = one.t.shape[-1] - 1
@@ -94,7 +94,7 @@ def main():
 
     versions = {m.__name__: m.__version__ for m in (jax, eqx, diffrax)}
     versions["jaxlib"] = jax.lib.__version__ if hasattr(jax.lib, "__version__") else "?"
-    report = {"dtype": "float64" if ARGS.x64 else "float32", "duration_s": duration,
+    report = {"dtype": "float64" if args.x64 else "float32", "duration_s": duration,
               "batch": batch, "machine": platform.processor() or platform.machine(),
               "devices": [str(d) for d in jax.devices()], "versions": versions,
               "rows": rows}  # fmt: skip
@@ -104,7 +104,7 @@ def main():
         g = "" if r["grad_over_forward"] is None else f"{r['grad_over_forward']:.2f}"
         print(f"{r['case']:<52}{r['substeps']:>4}{r['steps_per_s']:>12.3g}"
               f"{r['ns_per_trajectory_step']:>10.1f}{r['compile_s']:>11.1f}{g:>10}")  # fmt: skip
-    out = pathlib.Path(ARGS.out)
+    out = pathlib.Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     (out / "engines.json").write_text(json.dumps(report, indent=2))
     print(f"versions: {versions}; wrote {out / 'engines.json'}")

@@ -1,12 +1,14 @@
 """jaxmr: differentiable physics for designing magnetorheological (MR) dampers.
 
-Layers (DESIGN.md §1): `fluids` → `flow`, `magnetics` → `dampers`, `hysteresis` →
-`vehicles`, `roads`, `control` → `simulate` → `metrics`; `rig` is the virtual test rig.
+The chain, each layer importing only those before it: `fluids` → `magnetics` → `flow` →
+`dampers`, `hysteresis` → `vehicles` → `control` → `engines` → `rig`, `simulate` →
+`metrics` → `montecarlo` → `design` → `cli`; `roads` are the inputs.
 """
 
 from . import control as control
 from . import dampers as dampers
 from . import design as design
+from . import engines as engines
 from . import flow as flow
 from . import fluids as fluids
 from . import hysteresis as hysteresis
@@ -18,7 +20,6 @@ from . import montecarlo as montecarlo
 from . import parallel as parallel
 from . import rig as rig
 from . import roads as roads
-from . import systems as systems
 from . import vehicles as vehicles
 from .montecarlo import StudyResult as StudyResult
 from .montecarlo import study as study

@@ -43,7 +43,10 @@ _RANGE = "jaxmr_range"
 
 def as_float_array(value):
     """`value` as a floating array: JAX arrays (and tracers) stay JAX arrays, integer and
-    boolean ones become floats; anything else becomes a NumPy float64 array."""
+    boolean ones become floats; `None` stays `None` (an optional field left unset);
+    anything else becomes a NumPy float64 array."""
+    if value is None:
+        return None
     if isinstance(value, jax.Array):
         return value if np.issubdtype(value.dtype, np.floating) else value.astype(float)
     arr = np.asarray(value)

@@ -79,6 +79,40 @@ def cubic_hermite(p0, m0, p1, m1, s):
     return value, slope
 
 
+def grid_location(ts, time, step=None):
+    r"""Where `time` [s] falls on the increasing sample times `ts`: the interval index
+    $k$ (0 … N − 2) and the fraction $s \in [0, 1]$ within it, clamped at both ends.
+
+    With `step` (a static Python float: a uniform grid) the index is computed directly;
+    without it `ts` may be non-uniform and is searched. The clamp uses `where`, not
+    `clip`: at a sample exactly (where RK4 stages of a delayed input land) `clip`'s tie
+    rule would halve the derivative with respect to `time`.
+    """
+    n = ts.shape[0]
+    if step is not None:
+        u = (time - ts[0]) / step
+        u = jnp.where(u < 0, 0.0, jnp.where(u > n - 1, n - 1.0, u))
+        k = jnp.minimum(jnp.floor(u), n - 2).astype(jnp.int32)
+        return k, u - k.astype(u.dtype)
+    k = jnp.clip(jnp.searchsorted(ts, time, side="right") - 1, 0, n - 2)
+    s = (time - ts[k]) / (ts[k + 1] - ts[k])
+    return k, jnp.where(s < 0, 0.0, jnp.where(s > 1, 1.0, s))
+
+
+def sampled_hermite(ts, values, rates, time, step=None):
+    r"""The $C^1$ cubic Hermite interpolant at `time` [s] of a signal sampled at `ts` with
+    its values and time derivatives (`rates`, per second), and the interpolant's time
+    derivative, so the two stay consistent between samples. Clamped to the grid at both
+    ends; `step` as in `grid_location`. Serves road inputs and prescribed rig motions.
+
+    **Returns:** `(value, rate)` at `time`.
+    """
+    k, s = grid_location(ts, time, step)
+    dt = ts[k + 1] - ts[k] if step is None else step
+    value, slope = cubic_hermite(values[k], rates[k] * dt, values[k + 1], rates[k + 1] * dt, s)
+    return value, slope / dt
+
+
 def catmull_rom(values, u):
     r"""Cubic (Catmull–Rom) interpolation of samples on a uniform grid, $C^1$.
 

@@ -37,6 +37,7 @@ from . import control, parallel, roads
 from ._numerics import softplus
 from ._validation import check_positive
 from .dampers import DisplacementSensitive
+from .engines import RK4Scan
 from .simulate import simulate, stable_substeps
 from .vehicles import QuarterCar
 
@@ -199,7 +200,7 @@ class DesignProblem(eqx.Module):
         n_sub = self.substeps
 
         def one(road, vehicle, damper, ctrl):
-            return simulate(vehicle, damper, road, ctrl, substeps=n_sub, save=False)
+            return simulate(vehicle, damper, road, ctrl, engine=RK4Scan(n_sub), save=False)
 
         mesh = parallel.batch_mesh() if self.sharded else None
         return parallel.batch_map(one, mesh)(road_batch, self.vehicle, damper, ctrl)

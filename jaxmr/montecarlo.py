@@ -33,6 +33,7 @@ from . import parallel
 from . import roads as _roads
 from ._validation import check_positive
 from .design import road_batch
+from .engines import RK4Scan
 from .simulate import simulate, stable_substeps
 from .vehicles import QuarterCar
 
@@ -239,7 +240,7 @@ def _metrics(batch, vehicle, damper, controller, substeps, mesh):
     when `None`) by `parallel.batch_map`; compiled once per configuration structure."""
 
     def one(road, vehicle, damper, controller):
-        out = simulate(vehicle, damper, road, controller, substeps=substeps, save=False)
+        out = simulate(vehicle, damper, road, controller, engine=RK4Scan(substeps), save=False)
         dtype = out.integrals.dtype
         return jnp.stack([jnp.asarray(getattr(out, m), dtype=dtype) for m in METRICS])
 

@@ -16,6 +16,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from . import dampers, rig  # noqa: F401
+from .engines import RK4Scan
 from .simulate import simulate
 
 PASSIVE_DAMPING = 1500.0
@@ -56,9 +57,9 @@ def compare(problem, params, road_batch=None):
     # The MR configurations share the problem's smoothing, hence its stable sub-steps; the
     # passive damper is linear and one step per sample is stable for it.
     run = eqx.filter_jit(
-        lambda d, c, n, roads: jax.vmap(lambda r: simulate(problem.vehicle, d, r, c, substeps=n))(
-            roads
-        )
+        lambda d, c, n, roads: jax.vmap(
+            lambda r: simulate(problem.vehicle, d, r, c, engine=RK4Scan(n))
+        )(roads)
     )
     for name, (damper, ctrl) in configurations(problem, params).items():
         n = 1 if ctrl is None else problem.substeps

@@ -7,25 +7,28 @@ for `jaxmr.hysteresis.SpencerBoucWen`), starting from rest (`damper.init_state()
 returns the force history.
 
 Integration. The internal state $s$ obeys $\dot s = f(x(t), v(t), i(t), s)$ (the second
-output of `damper.force`). It is advanced with the classical fixed-step Runge–Kutta 4 method
-in `lax.scan`, with `substeps` equal steps per sample interval. Between samples $x$ is the
-cubic Hermite interpolant of the samples of $x$ and $v$, and $v$ is its derivative (a
-quadratic equal to the samples at both ends, so $x$ and $v$ stay consistent); the current
-is interpolated linearly. The force is evaluated at the samples. Each sample interval is
-checkpointed (`jax.checkpoint`), so reverse-mode memory grows with the number of samples,
-not of sub-steps. Everything is `jit`/`vmap`/`grad`-able.
+output of `damper.force`). It is advanced by an engine of `jaxmr.engines` (the same ones
+`jaxmr.simulate` uses), by default the classical fixed-step Runge–Kutta 4 method in
+`lax.scan` (`RK4Scan`), with equal sub-steps per sample interval. Between samples $x$ is
+the cubic Hermite interpolant of the samples of $x$ and $v$, and $v$ is its derivative (a
+quadratic equal to the samples at both ends, so $x$ and $v$ stay consistent,
+`jaxmr._numerics.sampled_hermite`, the road interpolant); the current is interpolated
+linearly. The force is evaluated at the samples. Each sample interval is checkpointed
+(`jax.checkpoint`), so reverse-mode memory grows with the number of samples, not of
+sub-steps. Everything is `jit`/`vmap`/`grad`-able.
 
-Step size. Hysteresis models are stiff (`jaxmr.hysteresis`, DESIGN.md §5): explicit RK4
-needs $h \lambda \lesssim 2.8$ for stability and much less for accuracy. By default the
-number of sub-steps is chosen from the (concrete) time grid so that
-$h \le$ `DEFAULT_MAX_STEP` $= 2\cdot10^{-5}$ s (50 steps per 1 ms sample). With it, on the
-1 ms grids of the seed tests (1 Hz sines of 2–25 mm) the force history of every model in
-`jaxmr.hysteresis` agrees with SciPy's DOP853 (rtol $10^{-12}$) to better than $10^{-8}$
-of the force amplitude, and the Spencer model at 0.47 m/s (25 mm, 3 Hz, 2.25 V) changes
-by $3\cdot10^{-7}$ of its amplitude when the step is quartered; the tests check
-$10^{-7}$ and $10^{-6}$. RK4's fourth order is observed down to these levels; below
-them the cubic Hermite interpolation of the inputs, $O(\Delta t^3)$ in $v$, dominates.
-A diverging integration (too few sub-steps) is reported, not returned (`throw`).
+Step size. Hysteresis models are stiff (`jaxmr.hysteresis`: large Bouc–Wen $A$, $\gamma$
+give fast internal rates): explicit RK4 needs $h \lambda \lesssim 2.8$ for stability and
+much less for accuracy. By default (`default_engine`) the number of sub-steps is chosen
+from the (concrete) time grid so that $h \le$ `DEFAULT_MAX_STEP` $= 2\cdot10^{-5}$ s (50
+steps per 1 ms sample). With it, on the 1 ms grids of the seed tests (1 Hz sines of 2–25
+mm) the force history of every model in `jaxmr.hysteresis` agrees with SciPy's DOP853
+(rtol $10^{-12}$) to better than $10^{-8}$ of the force amplitude, and the Spencer model
+at 0.47 m/s (25 mm, 3 Hz, 2.25 V) changes by $3\cdot10^{-7}$ of its amplitude when the
+step is quartered; the tests check $10^{-7}$ and $10^{-6}$. RK4's fourth order is
+observed down to these levels; below them the cubic Hermite interpolation of the inputs,
+$O(\Delta t^3)$ in $v$, dominates. A diverging integration (too few sub-steps) is
+reported, not returned (`throw`).
 
 Motions. `sine_motion` (seed 001: 1 Hz, 2 mm; seed 002: 1 Hz, 15 and 25 mm),
 `triangle_motion` (seed 000: 0.016 m/s, ±60 mm, rounded reversals) and `current_step`
@@ -42,10 +45,12 @@ import jax.numpy as jnp
 import numpy as np
 from jaxtyping import Array, Float
 
+from ._numerics import grid_location, sampled_hermite
 from ._validation import check_positive, concrete
+from .engines import RESULTS, AbstractEngine, RK4Scan
 
 DEFAULT_MAX_STEP = 2e-5
-"""Largest RK4 sub-step [s] used when `substeps` is not given."""
+"""Largest RK4 sub-step [s] of `default_engine`."""
 
 
 class Motion(eqx.Module):
@@ -185,15 +190,28 @@ def _velocity_from_samples(t, x):
     return jnp.concatenate([first[None], inner, last[None]])
 
 
-def _auto_substeps(t, max_step) -> int:
+def default_engine(t, max_step=DEFAULT_MAX_STEP):
+    """The engine `prescribed_motion` uses by default: `RK4Scan` with the smallest number of
+    sub-steps giving steps ≤ `max_step` [s] on the largest interval of the concrete time
+    grid `t` [s]."""
     tc = concrete(t)
     if tc is None:
         raise ValueError(
-            "prescribed_motion needs a concrete time grid to choose substeps; pass "
-            "substeps=... explicitly when t is traced (e.g. built inside jit)"
+            "prescribed_motion needs a concrete time grid to choose its sub-steps; pass "
+            "engine=jaxmr.engines.RK4Scan(substeps=...) when t is traced (built inside jit)"
         )
     check_positive("max_step", max_step, unit="s")
-    return max(1, math.ceil(float(np.max(np.diff(tc))) / float(max_step) * (1 - 1e-12)))
+    n = max(1, math.ceil(float(np.max(np.diff(tc))) / float(max_step) * (1 - 1e-12)))
+    return RK4Scan(substeps=n)
+
+
+def _as_grid(name, value, t):
+    arr = jnp.asarray(value)
+    if not jnp.issubdtype(arr.dtype, jnp.inexact):
+        arr = arr.astype(float)
+    if arr.shape != t.shape:
+        raise ValueError(f"{name} must have the shape of t {t.shape}; got {arr.shape}")
+    return arr
 
 
 def prescribed_motion(
@@ -203,8 +221,7 @@ def prescribed_motion(
     current,
     *,
     v=None,
-    substeps: int | None = None,
-    max_step: float = DEFAULT_MAX_STEP,
+    engine: AbstractEngine | None = None,
     throw: bool = True,
 ) -> RigHistory:
     r"""Drive `damper` through the displacement history `x(t)` from rest.
@@ -214,103 +231,57 @@ def prescribed_motion(
     - `t`: increasing sample times [s], shape `(N,)`, `N ≥ 2` (need not be uniform).
     - `x`: displacement [m] at `t`.
     - `current`: coil current [A] (command voltage [V] for `SpencerBoucWen`), a scalar or
-      an array on the grid.
+      an array on the grid (interpolated linearly between samples).
     - `v`: velocity [m/s] at `t`. Pass the analytic one (`Motion.v`); by default a
       second-order finite difference of `x`.
-    - `substeps`: RK4 steps per sample interval (static int). Default: the smallest number
-      giving steps $\le$ `max_step` on the largest interval (needs a concrete `t`).
-    - `max_step`: [s], see `substeps` (default `DEFAULT_MAX_STEP`).
-    - `throw`: raise (via `eqx.error_if`) if the force history is not finite, i.e. the
-      explicit integration diverged — take more sub-steps. Use `False` under `vmap` if
-      a failing member should not abort the batch.
+    - `engine`: a `jaxmr.engines` engine for the internal state. Default:
+      `default_engine(t)` (RK4 steps ≤ `DEFAULT_MAX_STEP`; needs a concrete `t`).
+    - `throw`: raise (via `eqx.error_if`) if the force history is not finite or the engine
+      did not succeed, i.e. the integration diverged — take more sub-steps. Use `False`
+      under `vmap` if a failing member should not abort the batch.
 
     **Returns:** a `RigHistory` (`t, x, v, current, force, state`).
 
     **Raises:** `ValueError` for mismatched shapes, fewer than 2 samples, or a traced `t`
-    without `substeps`.
+    without `engine`.
     """
-    if substeps is None:
-        substeps = _auto_substeps(t, max_step)
-    substeps = int(substeps)
-    if substeps < 1:
-        raise ValueError(f"substeps must be a positive integer; got {substeps}")
+    if engine is None:
+        engine = default_engine(t)
     t = jnp.asarray(t)
-    x = jnp.asarray(x)
     if t.ndim != 1 or t.shape[0] < 2:
         raise ValueError(f"t must be 1-D with at least 2 samples; got shape {t.shape}")
-    if x.shape != t.shape:
-        raise ValueError(f"x must have the shape of t {t.shape}; got {x.shape}")
-    v = _velocity_from_samples(t, x) if v is None else jnp.asarray(v)
-    if v.shape != t.shape:
-        raise ValueError(f"v must have the shape of t {t.shape}; got {v.shape}")
+    x = _as_grid("x", x, t)
+    v = _velocity_from_samples(t, x) if v is None else _as_grid("v", v, t)
     current = jnp.asarray(current)
-    if not jnp.issubdtype(current.dtype, jnp.inexact):
-        current = current.astype(x.dtype)
     if current.ndim == 0:
         current = jnp.broadcast_to(current, t.shape)
-    if current.shape != t.shape:
-        raise ValueError(
-            f"current must be a scalar or have the shape of t {t.shape}; got {current.shape}"
-        )
-    # Python-float parameters become (weakly typed) arrays: a new value is new data, not a
-    # new program, so parameter sweeps reuse one compilation.
-    damper = jax.tree.map(lambda a: jnp.asarray(a) if type(a) is float else a, damper)
-    return _run(damper, t, x, v, current, substeps, throw)
+    current = _as_grid("current (a scalar or)", current, t)
+    return _run(damper, t, x, v, current, engine, throw)
 
 
 @eqx.filter_jit
-def _run(damper, t, x, v, current, substeps, throw):
+def _run(damper, t, x, v, current, engine, throw):
     s0 = damper.init_state()
+    ok = jnp.array(True)
     if s0.shape[0] == 0:
         states = jnp.zeros(t.shape + (0,), dtype=s0.dtype)
     else:
-        states = _integrate(damper, s0, t, x, v, current, substeps)
+
+        def field(time, state):
+            xs, vs = sampled_hermite(t, x, v, time)
+            k, frac = grid_location(t, time)
+            return damper.force(xs, vs, current[k] + frac * (current[k + 1] - current[k]),
+                                state)[1]  # fmt: skip
+
+        traj = engine.integrate(field, s0, t, save=True)
+        states = traj.states
+        ok = traj.result == RESULTS.successful
     force = jax.vmap(lambda *a: damper.force(*a)[0])(x, v, current, states)
     if throw:
         force = eqx.error_if(
             force,
-            jnp.any(~jnp.isfinite(force)),
-            "prescribed_motion: the force history is not finite (the explicit integration "
-            "diverged); increase substeps or decrease max_step",
+            jnp.any(~jnp.isfinite(force)) | ~ok,
+            "prescribed_motion: the force history is not finite (the integration "
+            "diverged); take more sub-steps (engine=RK4Scan(substeps=...))",
         )
     return RigHistory(t=t, x=x, v=v, current=current, force=force, state=states)
-
-
-def _integrate(damper, s0, t, x, v, current, substeps):
-    fractions = jnp.arange(substeps, dtype=t.dtype) / substeps
-    ds = 1.0 / substeps
-
-    @jax.checkpoint
-    def interval(state, inp):
-        t0, t1, x0, x1, v0, v1, i0, i1 = inp
-        dt = t1 - t0
-        h = dt / substeps
-
-        def rhs(s, y):
-            s2 = s * s
-            xs = (
-                (2 * s2 * s - 3 * s2 + 1) * x0
-                + (s2 * s - 2 * s2 + s) * dt * v0
-                + (-2 * s2 * s + 3 * s2) * x1
-                + (s2 * s - s2) * dt * v1
-            )
-            vs = (
-                (6 * s2 - 6 * s) * (x0 - x1) / dt
-                + (3 * s2 - 4 * s + 1) * v0
-                + (3 * s2 - 2 * s) * v1
-            )
-            return damper.force(xs, vs, i0 + s * (i1 - i0), y)[1]
-
-        def rk4(y, s):
-            k1 = rhs(s, y)
-            k2 = rhs(s + 0.5 * ds, y + 0.5 * h * k1)
-            k3 = rhs(s + 0.5 * ds, y + 0.5 * h * k2)
-            k4 = rhs(s + ds, y + h * k3)
-            return y + (h / 6) * (k1 + 2 * k2 + 2 * k3 + k4), None
-
-        state, _ = jax.lax.scan(rk4, state, fractions)
-        return state, state
-
-    inputs = (t[:-1], t[1:], x[:-1], x[1:], v[:-1], v[1:], current[:-1], current[1:])
-    _, later = jax.lax.scan(interval, s0, inputs)
-    return jnp.concatenate([s0[None], later])

@@ -30,7 +30,7 @@ import jax
 import jax.numpy as jnp
 from jaxtyping import Array, Float
 
-from ._numerics import safe_sqrt
+from ._numerics import safe_sqrt, sampled_hermite
 from ._validation import check_less, check_positive, check_range, concrete
 
 __all__ = [
@@ -87,21 +87,7 @@ class Road(eqx.Module):
         interpolated velocity is the derivative of the interpolated height. Clamped to the
         grid at both ends. Use on an unbatched road (inside `vmap` for a batch).
         """
-        n = self.t.shape[-1]
-        s = (time - self.t[0]) / self.dt
-        # Clamp with `where`, not `clip`: at a sample exactly (where RK4 stages of a delayed
-        # input land) `clip`'s tie rule would halve the derivative with respect to `time`.
-        s = jnp.where(s < 0, 0.0, jnp.where(s > n - 1, n - 1.0, s))
-        i = jnp.minimum(jnp.floor(s), n - 2).astype(jnp.int32)
-        u = s - i.astype(s.dtype)
-        z0, z1 = self.height[i], self.height[i + 1]
-        v0, v1 = self.velocity[i] * self.dt, self.velocity[i + 1] * self.dt
-        u2, u3 = u * u, u * u * u
-        z = (2 * u3 - 3 * u2 + 1) * z0 + (u3 - 2 * u2 + u) * v0
-        z = z + (-2 * u3 + 3 * u2) * z1 + (u3 - u2) * v1
-        dz = (6 * u2 - 6 * u) * z0 + (3 * u2 - 4 * u + 1) * v0
-        dz = dz + (-6 * u2 + 6 * u) * z1 + (3 * u2 - 2 * u) * v1
-        return z, dz / self.dt
+        return sampled_hermite(self.t, self.height, self.velocity, time, self.dt)
 
 
 # --------------------------------------------------------------------------- helpers

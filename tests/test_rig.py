@@ -14,6 +14,7 @@ from helpers import assert_grad_matches_fd
 from jaxmr import hysteresis as hy
 from jaxmr import rig
 from jaxmr.dampers.linear import Linear
+from jaxmr.engines import RK4Scan
 
 
 def _energy(hist):
@@ -89,8 +90,8 @@ def test_current_step_drives_spencer_filter():
 def test_default_velocity_from_samples():
     m = rig.sine_motion(0.002, 1.0, 1, 1e-3)
     model = hy.BoucWen()
-    given = rig.prescribed_motion(model, m.t, m.x, 1.0, v=m.v, substeps=10)
-    derived = rig.prescribed_motion(model, m.t, m.x, 1.0, substeps=10)
+    given = rig.prescribed_motion(model, m.t, m.x, 1.0, v=m.v, engine=RK4Scan(10))
+    derived = rig.prescribed_motion(model, m.t, m.x, 1.0, engine=RK4Scan(10))
     vmax = 0.002 * 2 * np.pi
     np.testing.assert_allclose(derived.v, m.v, atol=1e-4 * vmax)
     scale = float(jnp.max(jnp.abs(given.force)))
@@ -114,7 +115,7 @@ def test_linear_damper_exact():
 def _successive_differences(model, motion, current, substeps):
     """max |F_h - F_{h/2}| over the history, relative to the force amplitude."""
     forces = [
-        rig.prescribed_motion(model, motion.t, motion.x, current, v=motion.v, substeps=s).force
+        rig.prescribed_motion(model, motion.t, motion.x, current, v=motion.v, engine=RK4Scan(s)).force
         for s in substeps
     ]
     scale = float(jnp.max(jnp.abs(forces[-1])))
@@ -149,9 +150,9 @@ def test_explicit_step_too_large_is_reported():
     motion = rig.sine_motion(0.025, 1.0, 1, 1e-2)
     model = hy.SpencerBoucWen.spencer1997()
     with pytest.raises(eqx.EquinoxRuntimeError, match="not finite"):
-        rig.prescribed_motion(model, motion.t, motion.x, 2.25, v=motion.v, substeps=1)
+        rig.prescribed_motion(model, motion.t, motion.x, 2.25, v=motion.v, engine=RK4Scan(1))
     hist = rig.prescribed_motion(
-        model, motion.t, motion.x, 2.25, v=motion.v, substeps=1, throw=False
+        model, motion.t, motion.x, 2.25, v=motion.v, engine=RK4Scan(1), throw=False
     )
     assert not np.all(np.isfinite(np.asarray(hist.force)))
 
@@ -164,9 +165,9 @@ def test_default_substeps_are_converged(frequency):
     """
     motion = rig.sine_motion(0.025, frequency, 1, 1e-3)
     model = hy.SpencerBoucWen.spencer1997()
-    assert rig._auto_substeps(motion.t, rig.DEFAULT_MAX_STEP) == 50
+    assert rig.default_engine(motion.t).substeps == 50
     default = rig.prescribed_motion(model, motion.t, motion.x, 2.25, v=motion.v).force
-    fine = rig.prescribed_motion(model, motion.t, motion.x, 2.25, v=motion.v, substeps=200).force
+    fine = rig.prescribed_motion(model, motion.t, motion.x, 2.25, v=motion.v, engine=RK4Scan(200)).force
     scale = float(jnp.max(jnp.abs(fine)))
     assert float(jnp.max(jnp.abs(default - fine))) < 1e-6 * scale
 
@@ -216,7 +217,7 @@ def test_grad_of_loop_energy_matches_finite_differences(name, build, p0, amplitu
 
     def energy_of(model):
         return _energy(
-            rig.prescribed_motion(model, motion.t, motion.x, current, v=motion.v, substeps=80)
+            rig.prescribed_motion(model, motion.t, motion.x, current, v=motion.v, engine=RK4Scan(80))
         )
 
     g, _ = assert_grad_matches_fd(lambda p: energy_of(build(p)), jnp.asarray(p0), rtol=2e-5)
@@ -235,7 +236,7 @@ def test_vmap_over_amplitudes_and_voltages_matches_loop():
 
     def run(a, u):
         return rig.prescribed_motion(
-            model, motion.t, a * motion.x, u, v=a * motion.v, substeps=20
+            model, motion.t, a * motion.x, u, v=a * motion.v, engine=RK4Scan(20)
         ).force
 
     batched = jax.jit(jax.vmap(run))(amps, volts)
@@ -257,13 +258,13 @@ def test_jit_and_traced_grid():
     assert float(peak(1.0)) == pytest.approx(float(eager), rel=1e-12)
 
     @jax.jit
-    def traced(t, x, v, substeps=None):
-        return rig.prescribed_motion(model, t, x, 1.0, v=v, substeps=substeps).force
+    def traced(t, x, v):
+        return rig.prescribed_motion(model, t, x, 1.0, v=v).force
 
-    with pytest.raises(ValueError, match="substeps"):
+    with pytest.raises(ValueError, match="engine"):
         traced(motion.t, motion.x, motion.v)
     forced = jax.jit(
-        lambda t, x, v: rig.prescribed_motion(model, t, x, 1.0, v=v, substeps=100).force
+        lambda t, x, v: rig.prescribed_motion(model, t, x, 1.0, v=v, engine=RK4Scan(100)).force
     )
     np.testing.assert_allclose(
         forced(motion.t, motion.x, motion.v),
@@ -281,6 +282,6 @@ def test_input_validation():
     with pytest.raises(ValueError, match="current"):
         rig.prescribed_motion(model, m.t, m.x, jnp.zeros(3))
     with pytest.raises(ValueError, match="at least 2"):
-        rig.prescribed_motion(model, m.t[:1], m.x[:1], 0.0, substeps=1)
+        rig.prescribed_motion(model, m.t[:1], m.x[:1], 0.0, engine=RK4Scan(1))
     with pytest.raises(ValueError, match="dt"):
         rig.sine_motion(0.01, 1.0, 1, 0.0)

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 import jaxmr as mr
+from jaxmr.engines import Diffrax, RK4Scan
 from jaxmr.simulate import stable_substeps
 
 from .helpers import finite_difference
@@ -37,9 +38,8 @@ def accel_transfer(car, c, f):
 
 
 @eqx.filter_jit
-def run(car, damper, road, controller=None, substeps=1, engine="rk4", save=True):
-    return mr.simulate(car, damper, road, controller, substeps=substeps, engine=engine,
-                       save=save)  # fmt: skip
+def run(car, damper, road, controller=None, substeps=1, save=True):
+    return mr.simulate(car, damper, road, controller, engine=RK4Scan(substeps), save=save)
 
 
 def harmonic_amplitude(t, y, f):
@@ -66,7 +66,7 @@ def test_iso_road_rms_matches_frequency_domain_integral():
     keys = jax.random.split(jax.random.key(1), n_roads)
     roads = jax.vmap(lambda k: mr.roads.iso8608("C", speed=speed, duration=duration, dt=2e-3,
                                                 key=k))(keys)  # fmt: skip
-    outs = eqx.filter_jit(jax.vmap(lambda r: mr.simulate(CAR, LINEAR, r, substeps=1)))(roads)
+    outs = eqx.filter_jit(jax.vmap(lambda r: mr.simulate(CAR, LINEAR, r, engine=RK4Scan(1))))(roads)
     t = np.asarray(outs.t[0])
     ms = np.mean(np.asarray(outs.sprung_acceleration)[:, t >= skip] ** 2, axis=1)
     # ∫ |H_a(f)|² G_t(f) df with the temporal PSD G_t(f) = G_d(f/V)/V over the ISO band
@@ -86,9 +86,8 @@ def test_engines_agree_on_a_nonlinear_damper_with_control():
     fixed = run(CAR, nds, road, sky, substeps=4 * n)
     default = run(CAR, nds, road, sky, substeps=n)
     adaptive = eqx.filter_jit(
-        lambda: mr.simulate(CAR, nds, road, sky, engine="diffrax",
-                            stepsize_controller=diffrax.PIDController(rtol=1e-9, atol=1e-11,
-                                                                        dtmax=road.dt))
+        lambda: mr.simulate(CAR, nds, road, sky, engine=Diffrax(
+            stepsize_controller=diffrax.PIDController(rtol=1e-9, atol=1e-11, dtmax=road.dt)))
     )()  # fmt: skip
     scale = float(np.max(np.abs(np.asarray(adaptive.sprung_acceleration))))
     # At the stability step the velocity reversals (the seal friction's 1 mm/s tanh) are
@@ -98,13 +97,16 @@ def test_engines_agree_on_a_nonlinear_damper_with_control():
                                atol=1e-3 * scale)  # fmt: skip
     np.testing.assert_allclose(default.sprung_acceleration, adaptive.sprung_acceleration,
                                atol=2e-2 * scale)  # fmt: skip
-    np.testing.assert_allclose(default.integrals, adaptive.integrals, rtol=1e-3)
+    assert adaptive.result == mr.engines.RESULTS.successful
+    for ours, ref in zip(jax.tree.leaves(default.integrals), jax.tree.leaves(adaptive.integrals),
+                         strict=True):  # fmt: skip
+        np.testing.assert_allclose(ours, ref, rtol=1e-3)
 
 
 def test_fixed_step_engine_is_fourth_order():
     def final_state(dt):
         road = mr.roads.sine(amplitude=0.01, frequency=2.0, duration=1.0, dt=dt)
-        return np.asarray(run(CAR, LINEAR, road, save=False).final_state[:4])
+        return np.asarray(run(CAR, LINEAR, road, save=False).final_state.vehicle)
 
     ref = final_state(1.25e-4)
     dts = [4e-3, 2e-3, 1e-3]
@@ -136,7 +138,7 @@ def test_gradients_through_simulate_match_finite_differences_under_vmap():
         d = eqx.tree_at(lambda m: (m.gap_profile, m.wire_diameter), base, (prof, p[1]))
         c = eqx.tree_at(lambda s: s.gain, sky, p[2])
         d = d.tabulated(n_travel=9, n_current=6)
-        out = jax.vmap(lambda r: mr.simulate(CAR, d, r, c, substeps=n, save=False))(roads)
+        out = jax.vmap(lambda r: mr.simulate(CAR, d, r, c, engine=RK4Scan(n), save=False))(roads)
         return jnp.mean(out.weighted_rms_acceleration)
 
     p = jnp.array([1.97e-3, 0.384e-3, 15.0])
@@ -151,7 +153,7 @@ def test_switching_controller_gradients_are_finite():
 
     def loss(p):
         c = mr.control.Skyhook(max_current=p[0], switch_scale=p[1], on_off=True)
-        return mr.simulate(CAR, damper, road, c, substeps=4, save=False).vdv
+        return mr.simulate(CAR, damper, road, c, engine=RK4Scan(4), save=False).vdv
 
     g = jax.jit(jax.grad(loss))(jnp.array([2.0, 0.01]))
     assert np.all(np.isfinite(np.asarray(g))) and float(jnp.abs(g[0])) > 0
@@ -178,7 +180,7 @@ _SLOW = pytest.mark.slow
 )
 def test_default_step_is_converged_for_every_damper(damper):
     # `stable_substeps` bounds the explicit step by the damper's slopes at rest; the metrics
-    # then change by less than 1 % (the smoothing budget of DESIGN.md §3) when it is halved.
+    # then change by less than 1 % (the smoothing budget) when it is halved.
     road = mr.roads.iso8608("D", speed=20.0, duration=1.0, dt=1e-3, key=jax.random.key(7))
     ctrl = mr.control.Passive(current=1.0)
     n = stable_substeps(CAR, damper, road.dt, ctrl)
@@ -194,7 +196,7 @@ def test_bad_arguments_raise():
     with pytest.raises(ValueError, match="engine"):
         mr.simulate(CAR, LINEAR, road, engine="euler")
     with pytest.raises(ValueError, match="substeps"):
-        mr.simulate(CAR, LINEAR, road, substeps=0)
+        mr.simulate(CAR, LINEAR, road, engine=RK4Scan(0))
     with pytest.raises(ValueError, match="sprung_mass"):
         mr.QuarterCar(sprung_mass=-1.0)
     with pytest.raises(ValueError, match="tyre_stiffness"):

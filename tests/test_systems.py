@@ -19,11 +19,11 @@ from jaxmr._numerics import safe_sqrt
 from jaxmr.control import Groundhook, PositionProportional, Skyhook, impact_gain
 from jaxmr.dampers.base import AbstractDamper, no_state
 from jaxmr.dampers.linear import Linear
+from jaxmr.engines import Diffrax, RK4Scan
 from jaxmr.hysteresis import ElastomerBoucWen
 from jaxmr.roads import Road
 from jaxmr.simulate import simulate, stable_substeps
-from jaxmr.systems import EngineMount3DOF, ImpactRig
-from jaxmr.vehicles import GRAVITY
+from jaxmr.vehicles import GRAVITY, EngineMount3DOF, ImpactRig
 
 DT = 1e-3
 
@@ -36,7 +36,7 @@ def _zero_road(duration, dt=DT):
 
 @eqx.filter_jit
 def _run(vehicle, damper, road, controller=None, substeps=1):
-    return simulate(vehicle, damper, road, controller, substeps=substeps)
+    return simulate(vehicle, damper, road, controller, engine=RK4Scan(substeps))
 
 
 def _linear_matrices(vehicle, mount_stiffness, mount_damping):
@@ -151,10 +151,10 @@ def test_engine_mount_signs_and_interface():
     assert float(d[5]) == pytest.approx((suspension + tyre) / v.unsprung_mass)
     w = 2 * math.pi * 35.0
     np.testing.assert_allclose(d[6:], [w * 2.0, 0.0])
-    assert float(v.outputs(state, d, f, 0.0, 0.0).sprung_acceleration) == float(d[3])
+    assert float(v.outputs(state, d, f, 0.0, 0.0).acceleration) == float(d[3])
     ve = EngineMount3DOF(acceleration_output="engine")
-    assert float(ve.outputs(state, d, f, 0.0, 0.0).sprung_acceleration) == float(d[1])
-    assert float(v.static_tyre_load) == pytest.approx(7415.0 * GRAVITY)
+    assert float(ve.outputs(state, d, f, 0.0, 0.0).acceleration) == float(d[1])
+    assert float(v.static_load) == pytest.approx(7415.0 * GRAVITY)
     with pytest.raises(ValueError, match="acceleration_output"):
         EngineMount3DOF(acceleration_output="wheel")
     with pytest.raises(ValueError, match="body_mass"):
@@ -194,7 +194,9 @@ def test_engine_mount_gradient_matches_fd():
 
     @jax.jit
     def loss(c):
-        return simulate(vehicle, Linear(damping=c, stiffness=4.0e6), road, substeps=1).integrals[0]
+        return simulate(
+            vehicle, Linear(damping=c, stiffness=4.0e6), road, engine=RK4Scan(1)
+        ).integrals.acceleration_sq
 
     assert_grad_matches_fd(loss, 2.0e4, rtol=1e-5)
 
@@ -230,7 +232,7 @@ class _SqrtCurrentAbsorber(AbstractDamper):
 
 
 def _energy_residual(rig, final_state):
-    y = final_state[:6]
+    y = final_state.vehicle
     e0 = rig.mechanical_energy(rig.init_state())
     return float((rig.mechanical_energy(y) + y[4] + y[5] - e0) / e0)
 
@@ -250,7 +252,7 @@ def test_impact_rig_energy_balance(case):
     road = _zero_road(0.3)
     pid = diffrax.PIDController(rtol=1e-10, atol=1e-12)
     out = eqx.filter_jit(simulate)(
-        rig, damper, road, engine="diffrax", stepsize_controller=pid, dt0=1e-5
+        rig, damper, road, engine=Diffrax(stepsize_controller=pid, dt0=1e-5)
     )
     assert abs(_energy_residual(rig, out.final_state)) < 1e-9
     substeps = stable_substeps(rig, damper, DT)
@@ -258,10 +260,10 @@ def test_impact_rig_energy_balance(case):
     assert abs(_energy_residual(rig, fixed.final_state)) < 3e-4
     peak = float(jnp.max(out.suspension_travel))
     if case == "end_stop":
-        assert peak > rig.stroke and float(out.final_state[1]) < 0.0  # the mass bounces
+        assert peak > rig.stroke and float(out.final_state.vehicle[1]) < 0.0  # the mass bounces
     else:
         assert peak < 0.5 * rig.stroke
-        assert float(out.final_state[4]) > 0.9 * float(rig.energy_to_absorb)  # absorbed
+        assert float(out.final_state.vehicle[4]) > 0.9 * float(rig.energy_to_absorb)  # absorbed
 
 
 def test_constant_force_stop_distance():
@@ -271,10 +273,10 @@ def test_constant_force_stop_distance():
     absorber = _ConstantForce(level=500.0)
     out = _run(rig, absorber, _zero_road(0.1), substeps=stable_substeps(rig, absorber, DT))
     m1, m2, v0, f = 88.0, rig.rod_mass, rig.impact_velocity, 500.0
-    stop = float(out.final_state[2])
+    stop = float(out.final_state.vehicle[2])
     assert stop == pytest.approx(m1**2 * v0**2 / ((m1 + m2) * 2 * f), rel=2e-4)
     assert stop == pytest.approx(m1 * v0**2 / (2 * f), rel=1e-2)  # the rod is light
-    assert abs(float(out.final_state[3])) < 1e-9  # at rest
+    assert abs(float(out.final_state.vehicle[3])) < 1e-9  # at rest
 
 
 @pytest.mark.parametrize("order", [1, 2])
@@ -297,7 +299,10 @@ def test_impact_gain_closed_loop(order):
         )
         ctrl = PositionProportional(gain=gain, order=order)
         out = _run(rig, absorber, road, ctrl, substeps=stable_substeps(rig, absorber, DT, ctrl))
-        peaks[criterion] = (float(jnp.max(out.suspension_travel)), float(out.final_state[1]))
+        peaks[criterion] = (
+            float(jnp.max(out.suspension_travel)),
+            float(out.final_state.vehicle[1]),
+        )
     assert 0.98 * rig.stroke < peaks["work"][0] < rig.stroke
     assert peaks["end_force"][0] > rig.stroke and peaks["end_force"][1] < -0.1
 
@@ -323,7 +328,7 @@ def test_impact_rig_interface_and_potentials():
     assert float(rig.contact_force(state)) == pytest.approx(contact, rel=1e-9)
     assert float(d[3]) == pytest.approx((contact - 100.0) / rig.rod_mass, rel=1e-9)
     assert float(d[4]) == pytest.approx(100.0 * 0.2)  # absorbed power F v
-    assert float(rig.outputs(state, d, 100.0, 0.0, 0.0).sprung_acceleration) == float(d[1])
+    assert float(rig.outputs(state, d, 100.0, 0.0, 0.0).acceleration) == float(d[1])
     # separated: no contact force; beyond the stroke: the end stop
     apart = jnp.array([0.0, 0.0, 0.001, 0.0, 0.0, 0.0])
     assert abs(float(rig.contact_force(apart))) < 1e-30
@@ -337,7 +342,7 @@ def test_impact_rig_interface_and_potentials():
         expected = rig.rod_stiffness * sc**2 * contact + rig.stop_stiffness * ss**2 * stop
         expected -= float(rig.gravity_force) * (x2 + delta)
         assert float(rig.mechanical_energy(s)) == pytest.approx(expected, rel=1e-9, abs=1e-12)
-    assert float(rig.highest_frequency) > math.sqrt(rig.stop_stiffness / rig.rod_mass)
+    assert float(rig.step_limits().highest_frequency) > math.sqrt(rig.stop_stiffness / rig.rod_mass)
     for name, kwargs in [
         ("rod_mass", {"rod_mass": 0.0}),
         ("stroke", {"stroke": -0.07}),
@@ -357,7 +362,9 @@ def test_impact_rig_gradient_matches_fd():
     @jax.jit
     def stop(v0):
         rig = ImpactRig(moving_mass=88.0, slope_angle=0.0, impact_velocity=v0)
-        return simulate(rig, absorber, road, substeps=substeps, save=False).final_state[2]
+        return simulate(
+            rig, absorber, road, engine=RK4Scan(substeps), save=False
+        ).final_state.vehicle[2]
 
     g, _ = assert_grad_matches_fd(stop, 0.35, rtol=1e-5)
     assert float(g) == pytest.approx(2 * float(stop(0.35)) / 0.35, rel=2e-2)  # x ∝ v0²

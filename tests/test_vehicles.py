@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 import jaxmr as mr
+from jaxmr.engines import RK4Scan
 from jaxmr.simulate import probe_motion
-from jaxmr.systems import ImpactRig
-from jaxmr.vehicles import HalfCar
+from jaxmr.vehicles import HalfCar, ImpactRig
 
 from .helpers import finite_difference
 
@@ -21,7 +21,7 @@ M, A, B, MU, KF, KR = 600.0, 1.2, 1.5, 40.0, 22e3, 20e3
 
 @eqx.filter_jit
 def run(car, damper, road, controller=None, substeps=2, save=True):
-    return mr.simulate(car, damper, road, controller, substeps=substeps, save=save)
+    return mr.simulate(car, damper, road, controller, engine=RK4Scan(substeps), save=save)
 
 
 def harmonic(t, y, f):
@@ -65,7 +65,7 @@ def test_dynamic_index_one_decouples_into_two_quarter_cars():
         assert_same(half.tyre_force[:, k], q.tyre_force)
         assert_same(half.sprung_acceleration, q.sprung_acceleration)
     # static loads split by the lever rule
-    np.testing.assert_allclose(np.asarray(car.static_tyre_load),
+    np.testing.assert_allclose(np.asarray(car.static_load),
                                [(M * B / (A + B) + MU) * 9.80665,
                                 (M * A / (A + B) + MU) * 9.80665], rtol=1e-14)  # fmt: skip
 
@@ -115,7 +115,7 @@ def test_half_car_gradients_match_finite_differences_under_vmap():
         car = HalfCar(rear_distance=p[0], comfort_position=0.4)
         d = eqx.tree_at(lambda m: m.c0_a, damper, p[1])
         c = eqx.tree_at(lambda s: s.gain, sky, p[2])
-        out = jax.vmap(lambda r: mr.simulate(car, d, r, c, substeps=n, save=False))(roads)
+        out = jax.vmap(lambda r: mr.simulate(car, d, r, c, engine=RK4Scan(n), save=False))(roads)
         return jnp.mean(out.weighted_rms_acceleration + out.tyre_load_ratio)
 
     p = jnp.array([1.5, float(damper.c0_a), 20.0])
@@ -128,7 +128,7 @@ def test_half_car_gradients_match_finite_differences_under_vmap():
 def test_half_car_needs_a_speed():
     road = mr.roads.sine(amplitude=0.01, frequency=1.0, duration=0.1, dt=1e-3)
     with pytest.raises(ValueError, match="speed"):
-        mr.simulate(HalfCar(), mr.dampers.Linear(), road, substeps=1)
+        mr.simulate(HalfCar(), mr.dampers.Linear(), road, engine=RK4Scan(1))
     with pytest.raises(ValueError, match="speed"):
         HalfCar(speed=-1.0)
     with pytest.raises(ValueError, match="pitch_inertia"):
@@ -136,16 +136,16 @@ def test_half_car_needs_a_speed():
     # a road generated at a speed carries it
     road = mr.roads.iso8608("C", speed=12.0, duration=0.1, dt=1e-3, key=jax.random.key(0))
     assert float(road.speed) == 12.0
-    out = mr.simulate(HalfCar(), mr.dampers.Linear(), road, substeps=1)
+    out = mr.simulate(HalfCar(), mr.dampers.Linear(), road, engine=RK4Scan(1))
     assert out.suspension_travel.shape == (101, 2) and math.isfinite(float(out.vdv))
 
 
 def test_step_limit_probe_stays_in_the_working_travel():
     rig = ImpactRig()
-    x = np.asarray(probe_motion(rig).x)
+    x = np.asarray(probe_motion(rig.step_limits()).x)
     assert x.min() >= -1e-12 and x.max() <= float(rig.stroke) + 1e-12
     assert x.max() - x.min() == pytest.approx(float(rig.stroke), rel=1e-3)
-    x_car = np.asarray(probe_motion(mr.QuarterCar()).x)
+    x_car = np.asarray(probe_motion(mr.QuarterCar().step_limits()).x)
     np.testing.assert_allclose([x_car.min(), x_car.max()], [-0.03, 0.03], rtol=1e-3)
 
 

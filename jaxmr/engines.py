@@ -1,0 +1,177 @@
+r"""Integration engines: strategies that advance a state PyTree over a grid of sample times.
+
+Every engine integrates $\dot y = f(t, y)$ (`field(t, y)`, any PyTree `y`) from the first
+to the last of the sample times `ts` and returns a `Trajectory`: the final state, the state
+at every sample (when asked) and a `RESULTS` code. `jaxmr.simulate` and the virtual test
+rig (`jaxmr.rig`) both run on them, so the two share one integrator.
+
+- `RK4Scan(substeps)` — classical fourth-order Runge–Kutta with `substeps` equal steps per
+  sample interval, in a `lax.scan` over the intervals: the fast engine for large batches
+  and for gradients (reverse mode through the scan). With `remat=True` each interval is
+  rematerialised in reverse mode (`jax.checkpoint`): a gradient stores one state per
+  sample instead of every stage of every sub-step (a batch of 64 tabulated NDS-MRD runs of
+  10 s needed 45 GB without it), at the cost of one more forward pass. Explicit RK4 is
+  stable for a real eigenvalue while $|\lambda| h \le 2.78$: a smoothed MR law's
+  pre-yield slope makes suspension dynamics stiff, so choose `substeps` with
+  `jaxmr.simulate.stable_substeps`.
+- `Diffrax(solver, stepsize_controller, adjoint, max_steps)` — `diffrax.diffeqsolve`: the
+  accuracy reference and the engine for stiff (implicit solvers) and adaptive work. Its
+  default is Tsit5 with a PID controller (rtol 1e-8, atol 1e-10) whose largest step is the
+  sample interval, so an adaptive step never jumps over a road feature it has not sampled.
+  Never give it `diffrax.BacksolveAdjoint` for a damped suspension: re-integrating damped
+  dynamics backwards in time grows exponentially (gradients wrong by orders of magnitude);
+  the default `RecursiveCheckpointAdjoint` is exact.
+
+Under `vmap` prefer `RK4Scan`: a vmapped adaptive loop runs until its slowest member ends.
+"""
+
+import abc
+
+import diffrax
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+
+
+class RESULTS(eqx.Enumeration):
+    """How an integration ended (`Trajectory.result`, `SimulationResult.result`)."""
+
+    successful = ""
+    nonfinite_state = (
+        "The state became NaN or infinite: the explicit integration diverged. Take more "
+        "sub-steps (RK4Scan(substeps=...), see jaxmr.simulate.stable_substeps) or use an "
+        "implicit solver (Diffrax(solver=diffrax.Kvaerno5(), ...))."
+    )
+    max_steps_reached = (
+        "The solver took max_steps steps before the end of the grid. Increase "
+        "Diffrax(max_steps=...) or loosen the step-size controller's tolerances."
+    )
+    solver_failed = (
+        "The diffrax solver failed (the step size collapsed or an implicit solve did not converge)."
+    )
+
+
+class Trajectory(eqx.Module):
+    """What an engine returns: `final` (the state at `ts[-1]`), `states` (the state at every
+    sample time, stacked along a leading axis, or `None`) and `result` (`RESULTS`)."""
+
+    final: object
+    states: object
+    result: RESULTS
+
+
+def _all_finite(tree):
+    leaves = [jnp.all(jnp.isfinite(a)) for a in jax.tree.leaves(tree)]
+    return jnp.all(jnp.stack(leaves)) if leaves else jnp.array(True)
+
+
+class AbstractEngine(eqx.Module):
+    """An integration strategy (module docstring)."""
+
+    @abc.abstractmethod
+    def integrate(self, field, y0, ts, *, save: bool) -> Trajectory:
+        """Integrate `field(t, y)` from `y0` at `ts[0]` over the increasing sample times
+        `ts` [s] (shape `(N,)`, N ≥ 2); with `save` also return the state at every
+        sample."""
+
+
+class RK4Scan(AbstractEngine):
+    """Fixed-step classical RK4, `substeps` steps per sample interval (module docstring).
+
+    **Fields:** `substeps` (static int ≥ 1), `remat` (static bool: rematerialise each
+    interval in reverse mode; no effect on the forward pass)."""
+
+    substeps: int = eqx.field(static=True, default=1)
+    remat: bool = eqx.field(static=True, default=True)
+
+    def __check_init__(self):
+        if isinstance(self.substeps, bool) or not isinstance(self.substeps, int):
+            raise ValueError(f"substeps must be a positive integer; got {self.substeps!r}")
+        if self.substeps < 1:
+            raise ValueError(f"substeps must be a positive integer; got {self.substeps}")
+
+    def integrate(self, field, y0, ts, *, save):
+        n = self.substeps
+        axpy = lambda a, x, y: jax.tree.map(lambda xi, yi: yi + a * xi, x, y)
+
+        def interval(y, k):
+            t0 = ts[k]
+            h = (ts[k + 1] - t0) / n
+
+            def step(j, y):
+                t = t0 + j * h
+                k1 = field(t, y)
+                k2 = field(t + 0.5 * h, axpy(0.5 * h, k1, y))
+                k3 = field(t + 0.5 * h, axpy(0.5 * h, k2, y))
+                k4 = field(t + h, axpy(h, k3, y))
+                slope = jax.tree.map(lambda a, b, c, d: a + 2 * b + 2 * c + d, k1, k2, k3, k4)
+                return axpy(h / 6, slope, y)
+
+            y_next = jax.lax.fori_loop(0, n, step, y)
+            return y_next, (y_next if save else None)
+
+        if self.remat:
+            interval = jax.checkpoint(interval)
+        y_end, later = jax.lax.scan(interval, y0, jnp.arange(ts.shape[0] - 1))
+        states = None
+        if save:
+            states = jax.tree.map(lambda a0, a: jnp.concatenate([a0[None], a]), y0, later)
+        result = RESULTS.where(_all_finite(y_end), RESULTS.successful, RESULTS.nonfinite_state)
+        return Trajectory(y_end, states, result)
+
+
+class Diffrax(AbstractEngine):
+    """`diffrax.diffeqsolve` (module docstring).
+
+    **Fields:** `solver` (default `diffrax.Tsit5()`), `stepsize_controller` (`None`: a
+    `diffrax.PIDController(rtol=1e-8, atol=1e-10, dtmax=...)` whose `dtmax` is the largest
+    sample interval), `adjoint` (default `diffrax.RecursiveCheckpointAdjoint()`),
+    `max_steps` (static int), `dt0` [s] (initial step; `None`: the first sample interval).
+    """
+
+    solver: diffrax.AbstractSolver = diffrax.Tsit5()
+    stepsize_controller: diffrax.AbstractStepSizeController | None = None
+    adjoint: diffrax.AbstractAdjoint = diffrax.RecursiveCheckpointAdjoint()
+    max_steps: int = eqx.field(static=True, default=1_000_000)
+    dt0: float | None = None
+
+    def __check_init__(self):
+        if isinstance(self.adjoint, diffrax.BacksolveAdjoint):
+            raise ValueError(
+                "adjoint=BacksolveAdjoint re-integrates the damped dynamics backwards in "
+                "time, where they grow exponentially: its gradients are wrong. Use "
+                "diffrax.RecursiveCheckpointAdjoint (the default)."
+            )
+
+    def integrate(self, field, y0, ts, *, save):
+        intervals = ts[1:] - ts[:-1]
+        controller = self.stepsize_controller
+        if controller is None:
+            controller = diffrax.PIDController(rtol=1e-8, atol=1e-10, dtmax=jnp.max(intervals))
+        sol = diffrax.diffeqsolve(
+            diffrax.ODETerm(lambda t, y, args: field(t, y)),
+            self.solver,
+            t0=ts[0],
+            t1=ts[-1],
+            dt0=intervals[0] if self.dt0 is None else self.dt0,
+            y0=y0,
+            saveat=diffrax.SaveAt(ts=ts) if save else diffrax.SaveAt(t1=True),
+            stepsize_controller=controller,
+            adjoint=self.adjoint,
+            max_steps=self.max_steps,
+            throw=False,
+        )
+        final = jax.tree.map(lambda a: a[-1], sol.ys)
+        result = RESULTS.where(
+            sol.result == diffrax.RESULTS.successful,
+            RESULTS.successful,
+            RESULTS.where(
+                sol.result == diffrax.RESULTS.max_steps_reached,
+                RESULTS.max_steps_reached,
+                RESULTS.solver_failed,
+            ),
+        )
+        result = RESULTS.where(
+            (result == RESULTS.successful) & ~_all_finite(final), RESULTS.nonfinite_state, result
+        )
+        return Trajectory(final, sol.ys if save else None, result)
