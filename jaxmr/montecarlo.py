@@ -241,7 +241,7 @@ def _metrics(batch, vehicle, damper, controller, substeps, mesh):
 
     def one(road, vehicle, damper, controller):
         out = simulate(vehicle, damper, road, controller, engine=RK4Scan(substeps), save=False)
-        dtype = out.integrals.dtype
+        dtype = out.duration.dtype
         return jnp.stack([jnp.asarray(getattr(out, m), dtype=dtype) for m in METRICS])
 
     values = parallel.batch_map(one, mesh)(batch, vehicle, damper, controller)

@@ -12,6 +12,7 @@ from jaxmr import flow, metrics, rig
 from jaxmr.dampers.bypass_absorber import BypassAbsorber
 from jaxmr.dampers.current import CurrentDynamics
 from jaxmr.dampers.twin_tube import TwinTubeBypass
+from jaxmr.engines import RK4Scan
 from jaxmr.fluids import SEED003_FLUID, SaturatingYield
 from jaxmr.magnetics import SaturatingFieldLaw
 
@@ -37,7 +38,7 @@ def sine_loops(damper, t, x, v, currents):
     """Force histories and loop energies ∮F dx of one sine motion, vmapped over currents."""
 
     def one(current):
-        hist = rig.prescribed_motion(damper, t, x, current, v=v, substeps=1)
+        hist = rig.prescribed_motion(damper, t, x, current, v=v, engine=RK4Scan(1))
         return hist.force, metrics.loop_energy(hist.x, hist.force)
 
     return jax.vmap(one)(currents)
@@ -186,7 +187,7 @@ def test_twin_tube_gradient_of_loop_energy_matches_finite_differences():
             TWIN,
             (p[0], p[1], p[2]),
         )
-        hist = rig.prescribed_motion(d, t, x, 1.0, v=v, substeps=1)
+        hist = rig.prescribed_motion(d, t, x, 1.0, v=v, engine=RK4Scan(1))
         return metrics.loop_energy(hist.x, hist.force)
 
     p0 = jnp.array([TWIN.disk_gap, TWIN.disk_inner_radius, TWIN.disk_outer_radius])
@@ -299,7 +300,7 @@ def test_absorber_gradient_of_loop_energy_matches_finite_differences():
         d = eqx.tree_at(
             lambda m: (m.gap, m.valve_mean_radius, m.active_length), ABSORBER, (p[0], p[1], p[2])
         )
-        hist = rig.prescribed_motion(d, t, x, 0.8, v=v, substeps=1)
+        hist = rig.prescribed_motion(d, t, x, 0.8, v=v, engine=RK4Scan(1))
         return metrics.loop_energy(hist.x, hist.force)
 
     p0 = jnp.array([ABSORBER.gap, ABSORBER.valve_mean_radius, ABSORBER.active_length])
@@ -318,7 +319,7 @@ def test_absorber_driver_gives_seed003_reaction_time():
     t = np.arange(161, dtype=float) * dt
     x = -0.03 + 0.09 * t
     step = rig.current_step(t, 0.005, 0.0, 1.0)
-    f = rig.prescribed_motion(d, t, x, step, v=jnp.full(t.shape, 0.09), substeps=10).force
+    f = rig.prescribed_motion(d, t, x, step, v=jnp.full(t.shape, 0.09), engine=RK4Scan(10)).force
     delay = float(metrics.response_time(t, f, t_step=0.005, level=0.1))
     rise = float(metrics.response_time(t, f, t_step=0.005, level=0.9))
     assert 1e-3 < delay < 6e-3 and 6e-3 < rise < 16e-3, (delay, rise)

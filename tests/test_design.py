@@ -10,6 +10,7 @@ import pytest
 
 import jaxmr as mr
 from jaxmr import cli, design
+from jaxmr.engines import RK4Scan
 
 from .helpers import finite_difference
 
@@ -116,7 +117,9 @@ def test_design_smoothing_changes_comfort_by_under_one_percent():
         d = mr.dampers.DisplacementSensitive(velocity_smoothing=vs, slices_per_pole=2)
         d = d.tabulated(n_travel=17, n_current=9)
         n = mr.stable_substeps(car, d, 1e-3, sky)
-        run = jax.vmap(lambda r, d=d, n=n: mr.simulate(car, d, r, sky, substeps=n, save=False))
+        run = jax.vmap(
+            lambda r, d=d, n=n: mr.simulate(car, d, r, sky, engine=RK4Scan(n), save=False)
+        )
         out = eqx.filter_jit(run)(roads)
         values.append(float(out.weighted_rms_acceleration[0]))
     assert values[1] == pytest.approx(values[0], rel=0.01)

@@ -14,6 +14,7 @@ from scipy.integrate import solve_ivp
 from jaxmr import hysteresis as hy
 from jaxmr import rig
 from jaxmr.dampers.linear import Linear
+from jaxmr.engines import RK4Scan
 
 
 def _last_cycle_energy(hist, period):
@@ -177,7 +178,7 @@ def test_dissipative_and_monotone(name, model, inputs, amplitude):
     motion = rig.sine_motion(1.0, 1.0, 2, 2e-3)
     hist = jax.vmap(  # 25 sub-steps of 80 µs: plenty for these qualitative checks
         lambda i, a: rig.prescribed_motion(
-            model, motion.t, a * motion.x, i, v=a * motion.v, substeps=25
+            model, motion.t, a * motion.x, i, v=a * motion.v, engine=RK4Scan(25)
         )
     )(jnp.asarray(inp), jnp.asarray(amp))
     force = np.asarray(hist.force)
@@ -293,7 +294,7 @@ def test_mount_loop_energy_gradient_matches_fd():
         model = hy.ElastomerBoucWen(
             c1=p[0] * jnp.asarray(base.c1), alpha=p[1] * jnp.asarray(base.alpha)
         )
-        hist = rig.prescribed_motion(model, motion.t, motion.x, 0.6, v=motion.v, substeps=80)
+        hist = rig.prescribed_motion(model, motion.t, motion.x, 0.6, v=motion.v, engine=RK4Scan(80))
         f = hist.force * hist.v
         return jnp.sum(0.5 * (f[1:] + f[:-1]) * jnp.diff(hist.t))
 

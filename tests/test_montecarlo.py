@@ -16,6 +16,7 @@ import jaxmr
 from jaxmr import control, montecarlo
 from jaxmr.dampers import DisplacementSensitive, Linear
 from jaxmr.design import road_batch
+from jaxmr.engines import RK4Scan
 
 from .helpers import forced_cpu_devices_env
 
@@ -50,7 +51,7 @@ def test_statistics_match_direct_simulation(result, configurations):
         n_sub = result.substeps[name]
         assert n_sub == jaxmr.stable_substeps(vehicle, damper, DT, ctrl)
         run = eqx.filter_jit(lambda r, d=damper, c=ctrl, n=n_sub: jaxmr.simulate(
-            vehicle, d, r, c, substeps=n, save=False))  # fmt: skip
+            vehicle, d, r, c, engine=RK4Scan(n), save=False))  # fmt: skip
         per_road = {m: [] for m in montecarlo.METRICS}
         for k in range(batch.t.shape[0]):
             out = run(jax.tree_util.tree_map(lambda x, k=k: x[k], batch))

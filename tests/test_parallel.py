@@ -134,7 +134,7 @@ _SIMULATE = _HEADER + textwrap.dedent(
     n_sub = mr.stable_substeps(car, base, 1e-3, sky)
 
     def one(road, damper, ctrl):
-        return mr.simulate(car, damper, road, ctrl, substeps=n_sub, save=False)
+        return mr.simulate(car, damper, road, ctrl, engine=RK4Scan(n_sub), save=False)
 
     def loss(p, mesh):
         damper = eqx.tree_at(lambda d: d.c0_a, base, p[0])

@@ -115,7 +115,9 @@ def test_linear_damper_exact():
 def _successive_differences(model, motion, current, substeps):
     """max |F_h - F_{h/2}| over the history, relative to the force amplitude."""
     forces = [
-        rig.prescribed_motion(model, motion.t, motion.x, current, v=motion.v, engine=RK4Scan(s)).force
+        rig.prescribed_motion(
+            model, motion.t, motion.x, current, v=motion.v, engine=RK4Scan(s)
+        ).force
         for s in substeps
     ]
     scale = float(jnp.max(jnp.abs(forces[-1])))
@@ -167,7 +169,9 @@ def test_default_substeps_are_converged(frequency):
     model = hy.SpencerBoucWen.spencer1997()
     assert rig.default_engine(motion.t).substeps == 50
     default = rig.prescribed_motion(model, motion.t, motion.x, 2.25, v=motion.v).force
-    fine = rig.prescribed_motion(model, motion.t, motion.x, 2.25, v=motion.v, engine=RK4Scan(200)).force
+    fine = rig.prescribed_motion(
+        model, motion.t, motion.x, 2.25, v=motion.v, engine=RK4Scan(200)
+    ).force
     scale = float(jnp.max(jnp.abs(fine)))
     assert float(jnp.max(jnp.abs(default - fine))) < 1e-6 * scale
 
@@ -217,7 +221,9 @@ def test_grad_of_loop_energy_matches_finite_differences(name, build, p0, amplitu
 
     def energy_of(model):
         return _energy(
-            rig.prescribed_motion(model, motion.t, motion.x, current, v=motion.v, engine=RK4Scan(80))
+            rig.prescribed_motion(
+                model, motion.t, motion.x, current, v=motion.v, engine=RK4Scan(80)
+            )
         )
 
     g, _ = assert_grad_matches_fd(lambda p: energy_of(build(p)), jnp.asarray(p0), rtol=2e-5)
