@@ -1,0 +1,114 @@
+"""Shared numerics and declarative fields: property tests against exact polynomials and
+the declared ranges."""
+
+import math
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from jaxmr._fields import AbstractModel, FloatLike, as_float_array, nonnegative, positive, quantity
+from jaxmr._numerics import catmull_rom, cubic_hermite, grid_location, sampled_hermite
+
+finite = st.floats(-10.0, 10.0, allow_nan=False)
+
+
+def _cubic(c, t):
+    return c[0] + c[1] * t + c[2] * t**2 + c[3] * t**3, c[1] + 2 * c[2] * t + 3 * c[3] * t**2
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(finite, min_size=4, max_size=4), st.floats(0.0, 1.0))
+def test_cubic_hermite_reproduces_any_cubic(c, s):
+    p0, m0 = _cubic(c, 0.0)
+    p1, m1 = _cubic(c, 1.0)
+    value, slope = cubic_hermite(p0, m0, p1, m1, s)
+    exact, dexact = _cubic(c, s)
+    assert float(value) == pytest.approx(exact, abs=1e-9)
+    assert float(slope) == pytest.approx(dexact, abs=1e-9)
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    st.lists(finite, min_size=4, max_size=4),
+    st.lists(st.floats(0.05, 1.0), min_size=3, max_size=8),
+    st.floats(0.0, 1.0),
+)
+def test_sampled_hermite_is_exact_for_cubics_on_any_grid(c, steps, where):
+    ts = np.concatenate([[0.0], np.cumsum(steps)])
+    values, rates = _cubic(c, ts)
+    time = where * ts[-1]
+    value, rate = sampled_hermite(jnp.asarray(ts), jnp.asarray(values), jnp.asarray(rates), time)
+    exact, dexact = _cubic(c, time)
+    assert float(value) == pytest.approx(exact, abs=1e-8)
+    assert float(rate) == pytest.approx(dexact, abs=1e-8)
+
+
+def test_uniform_and_searched_grid_locations_agree_and_clamp():
+    ts = jnp.linspace(0.0, 2.0, 11)
+    for time in (-1.0, 0.0, 0.37, 1.0, 1.99, 2.0, 5.0):
+        k1, s1 = grid_location(ts, time, 0.2)
+        k2, s2 = grid_location(ts, time)
+        assert 0 <= int(k1) <= 9 and 0.0 <= float(s1) <= 1.0
+        assert float(ts[k1] + s1 * 0.2) == pytest.approx(float(ts[k2] + s2 * 0.2), abs=1e-12)
+    # at a sample exactly, the time derivative is the full one (no clip tie halving)
+    d = jax.grad(lambda t: sampled_hermite(ts, ts**2, 2 * ts, t, 0.2)[0])(0.4)
+    assert float(d) == pytest.approx(0.8, rel=1e-12)
+
+
+def test_catmull_rom_interpolates_samples_and_quadratics():
+    x = jnp.arange(6.0)
+    values = 3.0 * x**2 - x + 2.0
+    for u in (0.0, 1.0, 4.0, 5.0):
+        assert float(catmull_rom(values, u)) == pytest.approx(float(values[int(u)]))
+    # central-difference slopes are exact for quadratics: interior segments are exact
+    u = 2.3
+    assert float(catmull_rom(values, u)) == pytest.approx(3 * u * u - u + 2.0, rel=1e-12)
+
+
+class _Model(AbstractModel):
+    mass: FloatLike = positive(1.0, "kg")
+    damping: FloatLike = nonnegative(0.0, "N·s/m")
+    angle: FloatLike = quantity(0.0, "rad", low=-math.pi / 2, high=math.pi / 2)
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.floats(-1e3, 1e3, allow_nan=False))
+def test_declared_ranges_accept_inside_and_reject_outside(value):
+    if value > 0:
+        assert float(_Model(mass=value).mass) == value
+    else:
+        with pytest.raises(ValueError, match=r"mass must lie in \(0, inf\) kg; got"):
+            _Model(mass=value)
+    if abs(value) <= math.pi / 2:
+        _Model(angle=value)
+    else:
+        with pytest.raises(ValueError, match="angle must lie in"):
+            _Model(angle=value)
+
+
+def test_fields_are_arrays_that_grad_and_jit_trace():
+    m = _Model(mass=2)
+    assert isinstance(m.mass, np.ndarray) and m.mass.dtype == np.float64
+    assert as_float_array(jnp.arange(3)).dtype == jnp.zeros(()).dtype
+    with pytest.raises(ValueError, match="damping"):
+        _Model(damping=float("nan"))
+
+    traces = []
+
+    @eqx.filter_jit
+    def energy(model):
+        traces.append(None)
+        return 0.5 * model.mass * (1.0 + model.damping) ** 2
+
+    energy(_Model(mass=2.0))
+    energy(_Model(mass=3.0))  # a new value is new data, not a new program
+    assert len(traces) == 1
+    g = eqx.filter_grad(energy)(_Model(mass=2.0, damping=1.0))
+    assert float(g.mass) == pytest.approx(2.0) and float(g.damping) == pytest.approx(4.0)
+    # tracers pass through the checks (validated outside the trace instead)
+    assert float(jax.jit(lambda a: _Model(mass=a).mass)(-1.0)) == -1.0
