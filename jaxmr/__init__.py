@@ -9,10 +9,10 @@ from . import dampers as dampers
 from . import design as design
 from . import flow as flow
 from . import fluids as fluids
+from . import hydraulics as hydraulics
 from . import hysteresis as hysteresis
 from . import lqr as lqr
 from . import magnetics as magnetics
-from . import materials as materials
 from . import metrics as metrics
 from . import montecarlo as montecarlo
 from . import parallel as parallel
@@ -20,6 +20,7 @@ from . import rig as rig
 from . import roads as roads
 from . import systems as systems
 from . import vehicles as vehicles
+from . import weighting as weighting
 from .montecarlo import StudyResult as StudyResult
 from .montecarlo import study as study
 from .simulate import SimulationResult as SimulationResult

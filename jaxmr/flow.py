@@ -1,8 +1,10 @@
-r"""Flow of an MR fluid through the gaps, passages and orifices of a damper.
+r"""Bingham flow of an MR fluid through the field gaps of a damper.
 
 Plain functions of arrays, SI units throughout (m, m³/s, Pa, Pa·s, N). A pressure drop
 `Δp` is positive in the direction of the flow `q` and every law is odd in its flow
-argument; a force is the force the element exerts against the motion (`F·v ≥ 0`).
+argument; a force is the force the element exerts against the motion (`F·v ≥ 0`). The
+zero-field losses (passages, orifices, minor losses, Darcy friction) are in
+`jaxmr.hydraulics`.
 
 **Bingham gap flow.** For a Bingham fluid (yield stress τ_y, plastic viscosity η) in a
 slot of gap h, width w and length L, with the Newtonian drop $P_0 = 12\eta L Q/(w h^3)$
@@ -12,14 +14,10 @@ and the yield drop scale $T = 2\tau_y L/h$:
 - `gavin_pressure_drop`: the Gavin-type approximation $P_0 + c\,\tau_y L/h$;
 - `annulus_pressure_drop`: the same for an annulus of mean radius R (w = 2πR);
 - `couette_shear_force`, `mixed_mode_force`: shear mode and the shear-valve law;
-- `radial_disk_pressure_drop`: flow between parallel disks (seed 002).
+- `radial_disk_pressure_drop`: flow between parallel disks (seed 002);
+- `valve_yield_force`, `valve_viscous_force`: the seed 003 valve forces.
 
-**Other losses.** `passage_pressure_drop` (Hagen–Poiseuille), `minor_loss_pressure_drop`,
-`orifice_pressure_drop`, `darcy_friction_factor`, `darcy_weisbach_pressure_drop`,
-`reynolds_number`, and the seed 003 valve forces `valve_yield_force`,
-`valve_viscous_force`.
-
-**Regularisation (DESIGN.md §3).** A Bingham law jumps from −T to +T at q = 0. Every
+**Regularisation.** A Bingham law jumps from −T to +T at q = 0. Every
 `sign(q)` here is $\tanh(q/q_s)$ with a scale $q_s$ (argument `smoothing`, in the unit of
 the flow variable) that the user can tighten. Since $1-\tanh(12) = 7.6\times10^{-11}$,
 results with $|q| \ge 12\,q_s$ are the exact law to 1e-10 relative; the band is
@@ -30,7 +28,6 @@ inside the band is $\partial\Delta p/\partial q \approx T/q_s$ (1000× the visco
 at the default): explicit time steps must resolve it. With τ_y = 0 the default scale is 0
 and the yield terms vanish identically, so the Newtonian law is returned exactly. The
 shear-mode law uses a fixed default speed scale instead (`COUETTE_SMOOTHING`, 1 mm/s).
-Quadratic losses ($v|v|$) are already continuously differentiable and are exact by default.
 """
 
 from __future__ import annotations
@@ -40,7 +37,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from ._numerics import safe_sqrt
-from ._validation import check_less, check_nonnegative, check_positive, check_range
+from ._validation import check_less, check_nonnegative, check_positive
 
 DEFAULT_RELATIVE_SMOOTHING = 1e-3
 """Default sign scale of the valve laws, as a fraction of the flow Q* at which P0 = T."""
@@ -100,22 +97,21 @@ def _plug_fraction(p0, t):
     x2 = s * s * s / (2.0 * s * s + 4.0 * s / 3.0 + 8.0 / 27.0)
     atanc = _atanc_sq(x2)
     theta2 = x2 * atanc * atanc
-    phi_large = (
-        (2.0 / 3.0)
-        * s
-        * atanc
-        * _sinc_sq(theta2 / 9.0)
-        / jnp.sqrt(2.0 * s + 8.0 / (27.0 * s + 18.0))
-    )
+    den = jnp.sqrt(2.0 * s + 8.0 / (27.0 * s + 18.0))
+    phi_large = (2.0 / 3.0) * s * atanc * _sinc_sq(theta2 / 9.0) / den
     return jnp.where(small, phi_small, phi_large)
 
 
-def _check_plate(gap, width, length, viscosity, yield_stress):
+def _check_film(gap, viscosity, yield_stress):
     check_positive("gap", gap, unit="m")
-    check_positive("width", width, unit="m")
-    check_positive("length", length, unit="m")
     check_positive("viscosity", viscosity, unit="Pa·s")
     check_nonnegative("yield_stress", yield_stress, unit="Pa")
+
+
+def _check_plate(gap, width, length, viscosity, yield_stress):
+    _check_film(gap, viscosity, yield_stress)
+    check_positive("width", width, unit="m")
+    check_positive("length", length, unit="m")
 
 
 def _flow_scale(smoothing, gap, width, viscosity, yield_stress):
@@ -265,10 +261,8 @@ def couette_shear_force(v, gap, area, viscosity, yield_stress, *, smoothing=None
     speed (0.016 m/s). A scale relative to τ_y h/η, as used for the valve laws, would
     be far too wide here (τ_y h/η ≈ 25 m/s for a typical film).
     """
-    check_positive("gap", gap, unit="m")
+    _check_film(gap, viscosity, yield_stress)
     check_positive("area", area, unit="m²")
-    check_positive("viscosity", viscosity, unit="Pa·s")
-    check_nonnegative("yield_stress", yield_stress, unit="Pa")
     vs = COUETTE_SMOOTHING if smoothing is None else smoothing
     check_positive("smoothing", vs, unit="m/s")
     return area * (yield_stress * _sign(v, jnp.asarray(vs)) + viscosity * v / gap)
@@ -342,7 +336,7 @@ def mixed_mode_force(
 
 
 # ---------------------------------------------------------------------------------------
-# radial disk valve and passages (seed 002)
+# radial disk valve (seed 002)
 
 
 def radial_disk_pressure_drop(
@@ -384,10 +378,8 @@ def radial_disk_pressure_drop(
     check_positive("inner_radius", inner_radius, unit="m")
     check_positive("outer_radius", outer_radius, unit="m")
     check_less("inner_radius", inner_radius, "outer_radius", outer_radius, unit="m")
-    check_positive("gap", gap, unit="m")
+    _check_film(gap, viscosity, yield_stress)
     check_less("gap", gap, "outer_radius - inner_radius", outer_radius - inner_radius, unit="m")
-    check_positive("viscosity", viscosity, unit="Pa·s")
-    check_nonnegative("yield_stress", yield_stress, unit="Pa")
     check_positive("yield_coefficient", yield_coefficient)
     qs = _flow_scale(smoothing, gap, 2.0 * jnp.pi * inner_radius, viscosity, yield_stress)
     log_ratio = jnp.log(outer_radius / inner_radius)
@@ -412,151 +404,6 @@ def radial_disk_pressure_drop(
 
     integral = 0.5 * log_ratio * jnp.tensordot(weights, jax.vmap(r_times_c)(nodes), axes=1)
     return viscous + sgn * yield_stress / gap * integral
-
-
-def passage_pressure_drop(q, diameter, length, viscosity):
-    r"""Laminar (Hagen–Poiseuille) pressure drop [Pa] of a round passage.
-
-    $\Delta p = 128\eta L Q/(\pi D^4)$ (seed 002 eq. 2). `q` [m³/s], `diameter` D [m],
-    `length` L [m], `viscosity` η [Pa·s] (zero-field: the passage is outside the field).
-    """
-    check_positive("diameter", diameter, unit="m")
-    check_positive("length", length, unit="m")
-    check_positive("viscosity", viscosity, unit="Pa·s")
-    return 128.0 * viscosity * length * q / (jnp.pi * diameter**4)
-
-
-def _speed(x, smoothing, unit):
-    r"""|x|, or the smooth $\sqrt{x^2 + s^2}$ when a smoothing scale is given."""
-    if smoothing is None:
-        return jnp.abs(x)
-    check_positive("smoothing", smoothing, unit=unit)
-    return jnp.sqrt(x * x + smoothing * smoothing)
-
-
-def minor_loss_pressure_drop(velocity, loss_coefficient, density, *, smoothing=None):
-    r"""Minor (entry, exit, bend) pressure loss [Pa]: $\Delta p = K\rho\,v|v|/2$.
-
-    Seed 002 eq. 4; seed 000 §3.2 ($K_{entry} + K_{exit}$). `velocity` v: mean velocity
-    [m/s] in the element; `loss_coefficient` K ≥ 0 (−); `density` ρ [kg/m³].
-    $v|v|$ is already continuously differentiable (slope 0 at v = 0), so the default
-    (`smoothing=None`) is the exact law. A scale `smoothing` = v_s [m/s] replaces |v| by
-    $\sqrt{v^2 + v_s^2}$: a linear (laminar-like) slope $K\rho v_s/2$ at v = 0, useful
-    when this law is inverted; relative change $\approx v_s^2/(2v^2)$ for |v| ≫ v_s.
-    """
-    check_nonnegative("loss_coefficient", loss_coefficient)
-    check_positive("density", density, unit="kg/m³")
-    return 0.5 * loss_coefficient * density * velocity * _speed(velocity, smoothing, "m/s")
-
-
-def orifice_pressure_drop(q, area, discharge_coefficient, density, *, smoothing=None):
-    r"""Orifice pressure drop [Pa]: $\Delta p = \rho\,Q|Q|/(2 C_d^2 A^2)$.
-
-    Bernoulli with a discharge coefficient: seed 003 eq. 2
-    ($Q = \alpha A_f\sqrt{2\Delta p/\rho}$, α = 0.3–0.6 for hydraulic oil) and seed 002
-    (piston and foot valves, $Q = C A\sqrt{2\Delta p/\rho}$). `q` [m³/s]; `area` A [m²];
-    `discharge_coefficient` C_d ∈ (0, 1]; `density` ρ [kg/m³]. Smoothing as
-    `minor_loss_pressure_drop`, with `smoothing` a flow rate [m³/s] (default: exact).
-    """
-    check_positive("area", area, unit="m²")
-    check_range("discharge_coefficient", discharge_coefficient, 0.0, 1.0, low_open=True)
-    check_positive("density", density, unit="kg/m³")
-    scale = 2.0 * (discharge_coefficient * area) ** 2
-    return density * q * _speed(q, smoothing, "m³/s") / scale
-
-
-# ---------------------------------------------------------------------------------------
-# Darcy friction (seed 000 §3.2)
-
-
-def reynolds_number(velocity, hydraulic_diameter, density, viscosity):
-    r"""Reynolds number $Re = \rho|v|D_h/\eta$ (−); for a slot of gap h, $D_h = 2h$."""
-    check_positive("hydraulic_diameter", hydraulic_diameter, unit="m")
-    check_positive("density", density, unit="kg/m³")
-    check_positive("viscosity", viscosity, unit="Pa·s")
-    return density * jnp.abs(velocity) * hydraulic_diameter / viscosity
-
-
-def _check_friction(relative_roughness, laminar_constant, transition, turbulent):
-    check_nonnegative("relative_roughness", relative_roughness)
-    check_positive("laminar_constant", laminar_constant)
-    low, high = transition
-    check_positive("transition[0]", low)
-    check_less("transition[0]", low, "transition[1]", high)
-    if turbulent not in ("haaland", "blasius"):
-        raise ValueError(f"turbulent must be 'haaland' or 'blasius'; got {turbulent!r}")
-
-
-def _friction_times_re(re, relative_roughness, laminar_constant, transition, turbulent):
-    """f·Re, finite at Re = 0 (= the laminar constant)."""
-    low, high = transition
-    alpha = jnp.clip((re - low) / (high - low), 0.0, 1.0)
-    weight = alpha**3 * (10.0 - 15.0 * alpha + 6.0 * alpha * alpha)  # C² smootherstep
-    re_t = jnp.maximum(re, low)
-    if turbulent == "blasius":
-        f_t = 0.3164 * re_t**-0.25
-    else:
-        arg = (relative_roughness / 3.7) ** 1.11 + 6.9 / re_t
-        f_t = 1.0 / (1.8 * jnp.log10(arg)) ** 2
-    return (1.0 - weight) * laminar_constant + weight * f_t * re_t
-
-
-def darcy_friction_factor(
-    reynolds,
-    *,
-    relative_roughness=0.0,
-    laminar_constant=96.0,
-    transition=(2000.0, 4000.0),
-    turbulent="haaland",
-):
-    r"""Darcy friction factor f(Re) (−), laminar → transitional → turbulent.
-
-    Seed 000 §3.2 (NDS-MRD gap flow): laminar $f = 96/Re$ for Re ≤ 2000 (the slot /
-    thin-annulus value with $D_h = 2h$; pass `laminar_constant=64` for a round pipe);
-    turbulent Haaland, $f^{-1/2} = -1.8\log_{10}[(\varepsilon/D_h/3.7)^{1.11} + 6.9/Re]$
-    for Re > 4000 (`turbulent="blasius"`: $f = 0.3164\,Re^{-1/4}$, smooth pipes up to
-    Re ≈ 1e5). The seed interpolates linearly in Re between the two end values, with
-    kinks at 2000 and 4000; here the two laws are blended with the C² smootherstep
-    $w = 10\alpha^3 - 15\alpha^4 + 6\alpha^5$, $\alpha = (Re - Re_1)/(Re_2 - Re_1)$
-    clipped to [0, 1], so f is exactly laminar below `transition[0]`, exactly turbulent
-    above `transition[1]`, and twice differentiable in between. Narrow `transition` to
-    sharpen the switch.
-
-    **Arguments:** `reynolds` Re > 0; `relative_roughness` ε/D_h ≥ 0; `laminar_constant`
-    (96 slot, 64 pipe); `transition` (Re_1, Re_2); `turbulent` "haaland" or "blasius".
-    """
-    check_positive("reynolds", reynolds)
-    _check_friction(relative_roughness, laminar_constant, transition, turbulent)
-    fre = _friction_times_re(reynolds, relative_roughness, laminar_constant, transition, turbulent)
-    return fre / reynolds
-
-
-def darcy_weisbach_pressure_drop(
-    velocity,
-    hydraulic_diameter,
-    length,
-    density,
-    viscosity,
-    *,
-    relative_roughness=0.0,
-    laminar_constant=96.0,
-    transition=(2000.0, 4000.0),
-    turbulent="haaland",
-):
-    r"""Darcy–Weisbach pressure drop [Pa]: $\Delta p = f\,\frac{L}{D_h}\,\frac{\rho v|v|}{2}$.
-
-    Seed 000 §3.2 ($\Delta P_{off,i} = f \rho L v^2/(4h)$ with $D_h = 2h$). Written as
-    $\Delta p = (f\,Re)\,\eta L v/(2D_h^2)$, which is finite and linear at v = 0; in the
-    laminar regime with the slot constant 96 it equals the plate law $12\eta L v/h^2$.
-    `velocity` v: mean velocity [m/s]; `hydraulic_diameter` D_h [m]; `length` L [m];
-    `density` ρ [kg/m³]; `viscosity` η [Pa·s]; friction options as
-    `darcy_friction_factor`.
-    """
-    check_positive("length", length, unit="m")
-    _check_friction(relative_roughness, laminar_constant, transition, turbulent)
-    re = reynolds_number(velocity, hydraulic_diameter, density, viscosity)
-    fre = _friction_times_re(re, relative_roughness, laminar_constant, transition, turbulent)
-    return fre * viscosity * length * velocity / (2.0 * hydraulic_diameter**2)
 
 
 # ---------------------------------------------------------------------------------------
@@ -602,18 +449,12 @@ __all__ = [
     "DEFAULT_RELATIVE_SMOOTHING",
     "annulus_pressure_drop",
     "couette_shear_force",
-    "darcy_friction_factor",
-    "darcy_weisbach_pressure_drop",
     "gavin_pressure_drop",
-    "minor_loss_pressure_drop",
     "mixed_mode_force",
-    "orifice_pressure_drop",
-    "passage_pressure_drop",
     "plate_plug_fraction",
     "plate_pressure_drop",
     "plate_yield_coefficient",
     "radial_disk_pressure_drop",
-    "reynolds_number",
     "valve_viscous_force",
     "valve_yield_force",
 ]

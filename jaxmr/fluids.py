@@ -2,15 +2,18 @@ r"""MR fluids: plastic viscosity, density, field-dependent yield stress, B–H l
 
 An `MRFluid` holds the Bingham parameters of a fluid. Its yield stress $\tau_y(B)$ [Pa]
 is a function of the flux density $B$ [T] in the fluid; fits are valid only on the range
-of $B$ they were made on, so beyond it they saturate smoothly (DESIGN.md §5). The fluid's
-own B–H law (`magnetic`) enters the reluctance of the gaps (`jaxmr.magnetics`).
+of $B$ they were made on, so beyond it every law here saturates smoothly: it is even in
+$B$, monotone in $|B|$ and flat beyond the fitted range, with no kink (smooth $|B|$ and a
+smooth cap), so gradients stay finite everywhere. The fluid's own B–H law (`magnetic`)
+enters the reluctance of the gaps (`jaxmr.magnetics`).
 
 Fluid B–H laws. None of the seeds gives a B–H curve of its fluid. MRF-132DG uses
-`jaxmr.materials.MRF_132DG_BH`, a fit to Carlson's empirical B–H law of LORD fluids; the
-others are Fröhlich–Kennelly curves (`jaxmr.materials`) built from two physical numbers: the
-saturation polarisation of the suspension, $J_s \approx \phi\, J_{s,\mathrm{Fe}}$ with the
-iron volume fraction $\phi$ and $J_{s,\mathrm{Fe}} = 2.15$ T (carbonyl iron), and the
-initial relative permeability $\mu_{r,0}$ of the fluid, so that
+`jaxmr.magnetics.materials.MRF_132DG_BH`, a fit to Carlson's empirical B–H law of LORD
+fluids; the others are Fröhlich–Kennelly curves (`jaxmr.magnetics.materials`) built from
+two physical numbers: the saturation polarisation of the suspension,
+$J_s \approx \phi\, J_{s,\mathrm{Fe}}$ with the iron volume fraction $\phi$ and
+$J_{s,\mathrm{Fe}} = 2.15$ T (carbonyl iron), and the initial relative permeability
+$\mu_{r,0}$ of the fluid, so that
 $H_k = J_s / (\mu_0(\mu_{r,0} - 1))$. Each entry states its $\phi$ and $\mu_{r,0}$.
 
 Catalogue (each number's source is given with it):
@@ -25,18 +28,19 @@ Catalogue (each number's source is given with it):
 
 Where a seed gives no yield law (MRF-122EG, MRF-J25T, the seed 003 fluid), the law is a
 two-parameter saturating curve $\tau_y = \tau_s \tanh(B/B_s)$ whose parameters are stated
-as assumptions in the entry; replace them with measured data when available
-(`jaxmr.identify` fits them).
+as assumptions in the entry; replace them with measured data when available.
 """
 
 from __future__ import annotations
 
+import abc
+
 import equinox as eqx
 import jax.numpy as jnp
 
+from ._fields import AbstractModel, FloatLike, positive, quantity
 from ._numerics import smooth_abs, smooth_min
-from ._validation import check_positive
-from .materials import MRF_132DG_BH, MU0, FrohlichKennelly
+from .magnetics.materials import MRF_132DG_BH, MU0, AbstractMagneticMaterial, FrohlichKennelly
 
 IRON_SATURATION_POLARIZATION = 2.15
 """Saturation polarisation of carbonyl iron [T] (Jiles, *Magnetism and Magnetic
@@ -55,7 +59,15 @@ def suspension_bh(volume_fraction: float, initial_relative_permeability: float):
     return FrohlichKennelly(saturation_polarization=js, knee_field=hk)
 
 
-class PolynomialYield(eqx.Module):
+class AbstractYieldLaw(AbstractModel):
+    """A field-dependent yield stress: `law(b)` is τ_y [Pa] at flux density `b` [T]."""
+
+    @abc.abstractmethod
+    def __call__(self, b):
+        """Yield stress τ_y [Pa] at flux density `b` [T]."""
+
+
+class PolynomialYield(AbstractYieldLaw):
     r"""$\tau_y = 1000 \sum_k c_k B^k$ [Pa] (coefficients in kPa/T^k, constant first).
 
     The polynomial is evaluated at $\tilde B = \mathrm{smin}(|B|_\epsilon, B_{max})$: a
@@ -65,23 +77,19 @@ class PolynomialYield(eqx.Module):
     raw polynomial.
     """
 
-    coefficients_kpa: tuple[float, ...]
-    b_max: float
-    b_smoothing: float = 0.01
-
-    def __check_init__(self):
-        check_positive("b_max", self.b_max, unit="T")
-        check_positive("b_smoothing", self.b_smoothing, unit="T")
+    coefficients_kpa: FloatLike = quantity(unit="kPa/T^k")
+    b_max: FloatLike = positive(unit="T")
+    b_smoothing: FloatLike = positive(0.01, "T")
 
     def __call__(self, b):
         b_eff = smooth_min(smooth_abs(b, self.b_smoothing), self.b_max, self.b_smoothing)
         tau = jnp.zeros_like(b_eff)
-        for c in reversed(self.coefficients_kpa):
+        for c in self.coefficients_kpa[::-1]:
             tau = tau * b_eff + c
         return 1e3 * tau
 
 
-class SaturatingYield(eqx.Module):
+class SaturatingYield(AbstractYieldLaw):
     r"""$\tau_y = \tau_s \tanh(|B|_\epsilon / B_s)$ [Pa]: linear at low field, flat at
     saturation.
 
@@ -89,14 +97,9 @@ class SaturatingYield(eqx.Module):
     `b_smoothing` ε [T] of the smooth |B|.
     """
 
-    saturation_stress: float
-    saturation_field: float
-    b_smoothing: float = 0.01
-
-    def __check_init__(self):
-        check_positive("saturation_stress", self.saturation_stress, unit="Pa")
-        check_positive("saturation_field", self.saturation_field, unit="T")
-        check_positive("b_smoothing", self.b_smoothing, unit="T")
+    saturation_stress: FloatLike = positive(unit="Pa")
+    saturation_field: FloatLike = positive(unit="T")
+    b_smoothing: FloatLike = positive(0.01, "T")
 
     def __call__(self, b):
         return self.saturation_stress * jnp.tanh(
@@ -104,38 +107,27 @@ class SaturatingYield(eqx.Module):
         )
 
 
-class MRFluid(eqx.Module):
+class MRFluid(AbstractModel):
     """A Bingham MR fluid.
 
     **Fields:**
     - `viscosity`: plastic (post-yield) viscosity η [Pa·s].
     - `density`: ρ [kg/m³].
-    - `yield_law`: callable `B [T] -> τ_y [Pa]` (`PolynomialYield`, `SaturatingYield`).
-    - `magnetic`: the fluid's B–H law (`jaxmr.materials`).
+    - `yield_law`: an `AbstractYieldLaw`, `B [T] -> τ_y [Pa]` (`PolynomialYield`,
+      `SaturatingYield`).
+    - `magnetic`: the fluid's B–H law (`jaxmr.magnetics.materials`).
     - `name`: a label (static).
     """
 
-    viscosity: float
-    density: float
-    yield_law: PolynomialYield | SaturatingYield
-    magnetic: FrohlichKennelly
+    viscosity: FloatLike = positive(unit="Pa·s")
+    density: FloatLike = positive(unit="kg/m³")
+    yield_law: AbstractYieldLaw
+    magnetic: AbstractMagneticMaterial
     name: str = eqx.field(static=True, default="MR fluid")
-
-    def __check_init__(self):
-        check_positive("viscosity", self.viscosity, unit="Pa·s")
-        check_positive("density", self.density, unit="kg/m³")
 
     def yield_stress(self, b):
         """Field-dependent yield stress τ_y [Pa] at flux density `b` [T]."""
         return self.yield_law(b)
-
-    @property
-    def saturation_flux_density(self):
-        """B [T] beyond which the yield law no longer rises (end of its fitted range)."""
-        law = self.yield_law
-        if isinstance(law, PolynomialYield):
-            return law.b_max
-        return 2.0 * law.saturation_field
 
 
 SEED002_LAB = MRFluid(
@@ -153,7 +145,7 @@ MRF_132DG = MRFluid(
     viscosity=0.092,  # LORD MRF-132DG bulletin: 0.092 ± 0.015 Pa·s at 40 °C
     density=3050.0,  # LORD bulletin: 2.95–3.15 g/cm³
     yield_law=PolynomialYield((0.1442, 13.708, 158.79, -176.51, 52.962), b_max=1.0),
-    magnetic=MRF_132DG_BH,  # fit to Carlson's B–H law of LORD fluids (jaxmr.materials)
+    magnetic=MRF_132DG_BH,  # fit to Carlson's B–H law of LORD fluids (magnetics.materials)
     name="LORD MRF-132DG",
 )
 """LORD MRF-132DG: τ_y[kPa] = 52.962B⁴ − 176.51B³ + 158.79B² + 13.708B + 0.1442 (Nguyen &
@@ -200,6 +192,7 @@ CATALOGUE = {
 """Every catalogued fluid by name."""
 
 __all__ = [
+    "AbstractYieldLaw",
     "CATALOGUE",
     "IRON_SATURATION_POLARIZATION",
     "MRF_122EG",

@@ -30,8 +30,8 @@ import equinox as eqx
 import jax
 import jax.numpy as jnp
 
-from . import metrics as _metrics
 from .vehicles import AbstractVehicle
+from .weighting import weighting_filter
 
 N_INTEGRALS = 5
 
@@ -335,7 +335,7 @@ def simulate(
         raise ValueError(f"substeps must be a positive integer; got {substeps!r}")
     if road.t.shape[0] < 2:
         raise ValueError(f"road must have at least 2 samples; got {road.t.shape[0]}")
-    filt = _metrics.weighting_filter(weighting)
+    filt = weighting_filter(weighting)
     system = _System(
         vehicle,
         damper,

@@ -8,7 +8,7 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from jaxmr import flow, metrics, rig
+from jaxmr import flow, hydraulics, metrics, rig
 from jaxmr.dampers.bypass_absorber import BypassAbsorber
 from jaxmr.dampers.current import CurrentDynamics
 from jaxmr.dampers.twin_tube import TwinTubeBypass
@@ -161,7 +161,7 @@ def test_twin_tube_symmetric_design_of_eq11_has_no_asymmetry_and_is_eq12():
     fm = np.asarray(forces(d, 0.0, -v, 1.0))
     np.testing.assert_allclose(fm, -fp, rtol=1e-12)
     q = d.rod_area * v
-    valve = flow.orifice_pressure_drop(d.piston_area * v, 1.2e-4, 0.7, d.fluid.density)
+    valve = hydraulics.orifice_pressure_drop(d.piston_area * v, 1.2e-4, 0.7, d.fluid.density)
     eq12 = d.valve_pressure_drop(q, 1.0) * d.rod_area + valve * d.piston_area + d.friction(v)
     np.testing.assert_allclose(fp, np.asarray(eq12), rtol=1e-12)
 

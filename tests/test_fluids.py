@@ -1,5 +1,6 @@
 """MR fluid laws: the seeds' polynomials, smooth saturation, monotonicity, gradients."""
 
+import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -7,7 +8,7 @@ import pytest
 
 from jaxmr import fluids
 from jaxmr.fluids import MRFluid, PolynomialYield, SaturatingYield, suspension_bh
-from jaxmr.materials import MU0
+from jaxmr.magnetics.materials import MU0
 
 from .helpers import assert_grad_matches_fd
 
@@ -75,6 +76,14 @@ def test_jit_and_vmap():
     laws = jax.vmap(lambda s: SaturatingYield(s, 0.5))(jnp.array([10e3, 20e3]))
     expected = np.array([10e3, 20e3]) * np.tanh(1.0)
     np.testing.assert_allclose(jax.vmap(lambda law: law(0.5))(laws), expected, rtol=1e-12)
+
+
+def test_fluid_numbers_are_differentiable_array_leaves():
+    fluid = fluids.MRF_132DG
+    assert isinstance(fluid.viscosity, np.ndarray)
+    g = eqx.filter_grad(lambda f: f.yield_stress(0.5))(fluid)
+    # dτ/dc_1 = 1000 · B̃ with B̃ ≈ |B| inside the fitted range
+    assert float(g.yield_law.coefficients_kpa[1]) == pytest.approx(500.0, rel=1e-3)
 
 
 def test_suspension_bh_initial_permeability_and_saturation():

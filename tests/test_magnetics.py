@@ -1,4 +1,4 @@
-"""Tests of `jaxmr.magnetics` (and the material catalogue it uses) against closed forms,
+"""Tests of `jaxmr.magnetics` (materials, elements, circuit, coil) against closed forms,
 quadrature, finite differences and the transformations jit / vmap / grad."""
 
 import math
@@ -13,8 +13,8 @@ from helpers import assert_grad_matches_fd
 from scipy import integrate
 
 from jaxmr import magnetics as mg
-from jaxmr import materials as mt
-from jaxmr.materials import MU0
+from jaxmr.magnetics import materials as mt
+from jaxmr.magnetics.materials import MU0
 
 STEEL = mt.STEEL_1010
 FLUID = mt.MRF_132DG_BH
@@ -269,6 +269,20 @@ def test_gradients_match_finite_differences():
     assert_grad_matches_fd(b_gap_of, params(current=3.0), rtol=2e-5)
 
 
+def test_model_numbers_are_array_leaves():
+    # fields are arrays (jaxmr._fields): eqx.filter_grad reaches a material directly and
+    # agrees with the gradient through the flat parameter vector
+    def b_gap(steel):
+        circuit = piston(steel, mt.FrohlichKennelly(0.616, 65.1e3), cone_angle=0.05)
+        return mg.gap_flux_density(circuit, TURNS * 3.0)
+
+    steel = mt.FrohlichKennelly(2.01, 1040.0)
+    assert isinstance(steel.knee_field, np.ndarray) and steel.knee_field.dtype == np.float64
+    g = eqx.filter_grad(b_gap)(steel)
+    ref = jax.grad(b_gap_of)(params(current=3.0))
+    np.testing.assert_allclose([g.saturation_polarization, g.knee_field], ref[6:8], rtol=1e-9)
+
+
 def test_zero_current_is_finite_with_linear_gradient():
     p = params(current=0.0)
     assert float(b_gap_of(p)) == 0.0
@@ -284,7 +298,9 @@ def test_zero_current_is_finite_with_linear_gradient():
 
 
 def test_float32_follows_input_dtype():
-    sol = piston().solve(jnp.float32(2.0 * TURNS))
+    # fields are float64 arrays; a float32 run casts the model's leaves (jaxmr._fields)
+    circuit = jax.tree.map(lambda a: jnp.asarray(a, jnp.float32), piston())
+    sol = circuit.solve(jnp.float32(2.0 * TURNS))
     assert sol.flux.dtype == sol.flux_density.dtype == jnp.float32
     ref = b_gap_of(params(cone_angle=0.0))
     np.testing.assert_allclose(sol.flux_density[2], ref, rtol=1e-4)

@@ -1,10 +1,9 @@
-"""Metrics against closed forms and the ISO 2631-1 weighting table (jaxmr.metrics)."""
+"""Metrics (`jaxmr.metrics`) against closed forms."""
 
 from __future__ import annotations
 
 import math
 
-import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -12,163 +11,9 @@ import pytest
 from helpers import assert_grad_matches_fd
 from scipy import optimize
 
-from jaxmr import metrics
+from jaxmr import metrics, weighting
 
-# ISO 2631-1:1997 Table 3, Wk weighting factors (the table's milli-units / 1000) at the
-# nominal one-third-octave centres 0.5 … 80 Hz.
-TABLE_F = np.array([0.5, 0.63, 0.8, 1.0, 1.25, 1.6, 2.0, 2.5, 3.15, 4.0, 5.0, 6.3, 8.0,
-                    10.0, 12.5, 16.0, 20.0, 25.0, 31.5, 40.0, 50.0, 63.0, 80.0])  # fmt: skip
-TABLE_WK = np.array([0.418, 0.459, 0.477, 0.482, 0.484, 0.494, 0.531, 0.631, 0.804, 0.967,
-                     1.039, 1.054, 1.036, 0.988, 0.902, 0.768, 0.636, 0.513, 0.405, 0.314,
-                     0.246, 0.186, 0.132])  # fmt: skip
-
-# ISO 8041-1:2017 Annex B design-goal factors (4 significant figures) at true band
-# centres 10^(n/10) Hz: (weighting, band number n, factor).
-ISO8041_B = [
-    ("Wk", 8, 1.054),
-    ("Wb", 8, 1.054),
-    ("Wb", 0, 0.3853),
-    ("Wb", 20, 0.1154),
-    ("Wd", 0, 1.011),
-    ("We", 9, 0.1263),
-    ("Wf", -8, 1.004),
-    ("Wf", -10, 0.6951),
-    ("Wj", 8, 0.947),
-    ("Wj", 9, 1.016),
-    ("Wm", 2, 0.9342),
-]
-
-
-def iso_transfer(f, f1, q1, f2, q2, f3, f4, q4, f5, q5, f6, q6, k):
-    """ISO 2631-1 Annex A weighting W(j2πf) as the product of its factors (numpy)."""
-    s = 2j * np.pi * np.asarray(f, dtype=float)
-    w = lambda x: 2 * np.pi * x
-    h = s**2 / (s**2 + w(f1) * s / q1 + w(f1) ** 2)
-    h = h * w(f2) ** 2 / (s**2 + w(f2) * s / q2 + w(f2) ** 2)
-    if math.isfinite(f4):
-        num = 1 + s / w(f3) if math.isfinite(f3) else 1.0
-        h = h * num / (1 + s / (w(f4) * q4) + s**2 / w(f4) ** 2)
-    if math.isfinite(f5):
-        h = h * (s**2 + w(f5) * s / q5 + w(f5) ** 2) / (s**2 + w(f6) * s / q6 + w(f6) ** 2)
-    return k * h
-
-
-WK = metrics.weighting_filter("Wk")
-
-
-def time_grid(duration, dt):
-    return jnp.arange(int(round(duration / dt)) + 1, dtype=float) * dt
-
-
-# --------------------------------------------------------------------------- weightings
-
-
-def test_wk_gain_matches_iso2631_table():
-    wk = metrics.weighting_filter("Wk")
-    assert wk.A.shape == (8, 8) and wk.B.shape == (8,) and wk.C.shape == (8,)
-    gain = np.asarray(wk.gain(jnp.asarray(TABLE_F)))
-    error = np.abs(gain / TABLE_WK - 1)
-    assert error.max() < 0.01, error.max()  # table is rounded to 3 digits: 0.28 % worst
-
-
-@pytest.mark.parametrize("name", sorted(metrics.WEIGHTINGS))
-def test_state_space_equals_iso_transfer_functions(name):
-    filt = metrics.weighting_filter(name)
-    f = np.geomspace(0.01, 2000.0, 97)
-    expected = iso_transfer(f, *metrics.WEIGHTINGS[name])
-    np.testing.assert_allclose(filt.frequency_response(jnp.asarray(f)), expected, rtol=1e-9)
-    assert np.all(np.linalg.eigvals(np.asarray(filt.A)).real < 0)  # stable
-
-
-def test_iso8041_annex_b_factors():
-    for name, band, factor in ISO8041_B:
-        gain = float(metrics.weighting_filter(name).gain(10.0 ** (band / 10)))
-        assert gain == pytest.approx(factor, rel=1e-3), (name, band)
-
-
-@pytest.mark.parametrize("method", ["foh", "zoh"])
-def test_weighted_rms_of_sines_matches_table(method):
-    """A sine through `weighted_rms` (steady state, whole cycles) has the table's gain."""
-    dt, duration = 2.5e-4, 10.0
-    t = time_grid(duration, dt)
-
-    def gain(f):
-        cycles = jnp.floor(4.0 * f)
-        skip = duration - cycles / f  # last whole cycles, after the 6 s start-up
-        x = jnp.sin(2 * jnp.pi * f * t)
-        return metrics.weighted_rms(x, dt, "Wk", skip=skip, method=method) * math.sqrt(2)
-
-    gains = np.asarray(jax.jit(jax.vmap(gain))(jnp.asarray(TABLE_F)))
-    error = np.abs(gains / TABLE_WK - 1)
-    assert error.max() < 0.02, error.max()
-    analytic = np.abs(iso_transfer(TABLE_F, *metrics.WEIGHTINGS["Wk"]))
-    np.testing.assert_allclose(gains, analytic, rtol=3e-3)
-
-
-def test_filter_as_ode_states_matches_apply_weighting():
-    """Integrating `derivative` with RK4 (as a simulation would) gives the same a_w."""
-    wk = metrics.weighting_filter("Wk")
-    dt, f = 2e-4, 5.0
-    t = time_grid(4.0, dt)
-    a = lambda tt: jnp.sin(2 * jnp.pi * f * tt) + 0.3 * jnp.cos(2 * jnp.pi * 17.0 * tt)
-
-    def rk4(x, tk):
-        k1 = wk.derivative(x, a(tk))
-        k2 = wk.derivative(x + 0.5 * dt * k1, a(tk + 0.5 * dt))
-        k3 = wk.derivative(x + 0.5 * dt * k2, a(tk + 0.5 * dt))
-        k4 = wk.derivative(x + dt * k3, a(tk + dt))
-        x_next = x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-        return x_next, wk.output(x, a(tk))
-
-    _, y_ode = jax.lax.scan(rk4, wk.init_state(), t)
-    y = metrics.apply_weighting(a(t), dt, "Wk")
-    np.testing.assert_allclose(y_ode, y, atol=2e-4 * float(jnp.max(jnp.abs(y))))
-
-
-def test_weighted_rms_batch_jit_none_and_filter_object():
-    dt = 1e-3
-    t = time_grid(8.0, dt)
-    x = jnp.stack([jnp.sin(2 * jnp.pi * f * t) for f in (1.0, 4.0, 16.0)])
-    batched = metrics.weighted_rms(x, dt, "Wk", skip=6.0)
-    single = jax.vmap(lambda xi: metrics.weighted_rms(xi, dt, "Wk", skip=6.0))(x)
-    np.testing.assert_allclose(batched, single, rtol=1e-12)
-    # jit with traced dt and skip, and the filter passed as an object
-    traced = jax.jit(lambda x, dt, skip: metrics.weighted_rms(x, dt, WK, skip=skip))
-    np.testing.assert_allclose(traced(x, dt, 6.0), batched, rtol=1e-12)
-    gains = np.abs(iso_transfer(np.asarray([1.0, 4.0, 16.0]), *metrics.WEIGHTINGS["Wk"]))
-    np.testing.assert_allclose(batched * math.sqrt(2), gains, rtol=5e-3)
-    nested = jnp.stack([x, 2 * x])
-    y = metrics.apply_weighting(nested, dt)
-    assert y.shape == nested.shape
-    np.testing.assert_allclose(y[1], 2 * y[0], rtol=1e-12, atol=1e-15)
-    np.testing.assert_array_equal(metrics.apply_weighting(x, dt, None), x)
-
-
-@pytest.mark.parametrize("dt", [1e-5, 1e-3, 0.1])
-def test_discretisation_matches_scipy_expm(dt):
-    from scipy.linalg import expm
-
-    for name in ("Wk", "Wf", "Wh"):
-        filt = metrics.weighting_filter(name)
-        n = filt.A.shape[0]
-        m = np.zeros((n + 2, n + 2))
-        m[:n, :n], m[:n, n], m[n, n + 1] = np.asarray(filt.A) * dt, np.asarray(filt.B) * dt, 1.0
-        e = expm(m)
-        phi_m1, g0, g1 = eqx.filter_jit(metrics._discretise)(filt, dt, jnp.float64, "foh")
-        np.testing.assert_allclose(phi_m1, e[:n, :n] - np.eye(n), rtol=1e-9, atol=1e-14)
-        np.testing.assert_allclose(g0, e[:n, n], rtol=1e-9, atol=1e-15 * np.abs(e[:n, n]).max())
-        np.testing.assert_allclose(
-            g1, e[:n, n + 1], rtol=1e-9, atol=1e-15 * np.abs(e[:n, n + 1]).max()
-        )
-
-
-def test_weighting_float32_follows_input():
-    x = jnp.sin(2 * jnp.pi * 4.0 * jnp.arange(4000, dtype=jnp.float32) * 1e-3)
-    y = metrics.apply_weighting(x, 1e-3, "Wk")
-    assert y.dtype == jnp.float32
-    ref = metrics.apply_weighting(x.astype(jnp.float64), 1e-3, "Wk")
-    np.testing.assert_allclose(y, ref, atol=1e-5)
-
+from .iso2631 import iso_transfer, time_grid
 
 # --------------------------------------------------------------------------- comfort
 
@@ -192,7 +37,7 @@ def test_weighted_vdv_of_sine_in_steady_state():
     f, dt, duration, skip = 4.0, 5e-4, 10.0, 6.0
     t = time_grid(duration, dt)
     x = jnp.sin(2 * jnp.pi * f * t)
-    w = abs(iso_transfer(f, *metrics.WEIGHTINGS["Wk"]))
+    w = abs(iso_transfer(f, *weighting.WEIGHTINGS["Wk"]))
     expected = (3 / 8) ** 0.25 * w * (duration - skip) ** 0.25
     assert metrics.vdv(x, dt, skip=skip) == pytest.approx(expected, rel=2e-3)
 
@@ -420,9 +265,7 @@ def test_bad_inputs():
         (lambda: metrics.weighted_rms(x, 0.0), "dt"),
         (lambda: metrics.weighted_rms(x, -1e-3), "dt"),
         (lambda: metrics.weighted_rms(x, 1e-3, skip=-1.0), "skip"),
-        (lambda: metrics.apply_weighting(x, 1e-3, method="tustin"), "method"),
         (lambda: metrics.vdv(x, 0.0), "dt"),
-        (lambda: metrics.weighting_filter("A"), "weighting"),
     ]
     for call, name in cases:
         with pytest.raises(ValueError, match=name):

@@ -35,7 +35,7 @@ import math
 import equinox as eqx
 
 from ..fluids import MRF_132DG
-from ..materials import STEEL_1010
+from ..magnetics.materials import STEEL_1010
 from .friction import SealFriction
 from .gap_profile import ConeProfile
 from .piston import AbstractPistonValve

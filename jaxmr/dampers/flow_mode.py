@@ -19,7 +19,7 @@ values it gives.
 import equinox as eqx
 
 from ..fluids import MRF_122EG
-from ..materials import STEEL_1010
+from ..magnetics.materials import STEEL_1010
 from .friction import SealFriction
 from .gap_profile import UniformGap
 from .piston import AbstractPistonValve

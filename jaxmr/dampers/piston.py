@@ -26,7 +26,7 @@ $$F_{valve} = A_p\Big[\sum_j \Delta p_j(Q) + (K_{en} + K_{ex})\tfrac12\rho V|V|\
 
 In the gaps of these dampers $Re = \rho V 2h/\eta$ stays laminar (below 2000 up to several
 m/s for η ≈ 0.1 Pa·s), where the Darcy factor of seed 000 equals the plate law (96/Re
-with $D_h = 2h$, `jaxmr.flow.darcy_friction_factor`), so the plate law serves in both the
+with $D_h = 2h$, `jaxmr.hydraulics.darcy_friction_factor`), so the plate law serves in both the
 cylindrical and conical zones. Mixed mode adds the wall drag of the sliding piston,
 $\sum_j 2\pi r_p\ell_j(\tau_j\,\mathrm{sgn}\,v + \eta v/h_j)$ (Couette; seed 000 §3.1,
 seed 001 eq. 2).
@@ -41,7 +41,7 @@ import equinox as eqx
 import jax
 import jax.numpy as jnp
 
-from .. import flow
+from .. import flow, hydraulics
 from .._numerics import catmull_rom
 from .._validation import check_less, check_nonnegative, check_positive
 from ..magnetics import Coil, piston_circuit
@@ -252,7 +252,7 @@ class AbstractPistonValve(AbstractMRDamper):
         dp = jnp.sum(flow.plate_pressure_drop(q, gaps, widths, lengths, eta, taus, smoothing=qs))
         end_gap = 0.5 * (gaps[0] + gaps[-1])
         speed = q / (2.0 * jnp.pi * (self.piston_radius + 0.5 * end_gap) * end_gap)
-        dp = dp + flow.minor_loss_pressure_drop(speed, self.entry_loss + self.exit_loss, rho)
+        dp = dp + hydraulics.minor_loss_pressure_drop(speed, self.entry_loss + self.exit_loss, rho)
         force = area * dp
         if self.shear_mode:
             wall = 2.0 * jnp.pi * self.piston_radius * lengths

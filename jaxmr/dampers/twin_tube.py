@@ -31,7 +31,7 @@ $\bar V|\bar V|$ so the law is odd in Q; $\bar V$ is taken in the passage.
 
 **Check valves** (seed 002 after eqs. 6 and 8): orifices,
 $\Delta P = \rho Q|Q|/(2 C^2 A^2)$ with the foot-valve area $A_f$ or the piston-valve area
-$A_p$ and the discharge coefficient $C$ (`jaxmr.flow.orifice_pressure_drop`).
+$A_p$ and the discharge coefficient $C$ (`jaxmr.hydraulics.orifice_pressure_drop`).
 
 **Force balance** (seed 002 eqs. 6–9, written in gauge pressures). The force against the
 motion is $F = P_{reb}(A_{pis} - A_{rod}) - P_{com}A_{pis}$. In rebound
@@ -114,7 +114,7 @@ from __future__ import annotations
 import equinox as eqx
 import jax.numpy as jnp
 
-from .. import flow
+from .. import flow, hydraulics
 from .._numerics import smooth_step
 from .._validation import check_less, check_nonnegative, check_positive, check_range
 from ..fluids import SEED002_LAB
@@ -235,13 +235,16 @@ class TwinTubeBypass(AbstractMRDamper):
             exact=self.exact_disks,
             smoothing=qs,
         )
-        passage = flow.passage_pressure_drop(q, self.passage_diameter, self.passage_length, eta)
+        passage = hydraulics.passage_pressure_drop(
+            q, self.passage_diameter, self.passage_length, eta
+        )
         speed = q / (0.25 * jnp.pi * self.passage_diameter**2)
-        minor = flow.minor_loss_pressure_drop(speed, self.minor_loss, fluid.density)
+        minor = hydraulics.minor_loss_pressure_drop(speed, self.minor_loss, fluid.density)
         return 2.0 * disk + passage + minor
 
     def _check_valve_drop(self, q, area):
-        return flow.orifice_pressure_drop(q, area, self.discharge_coefficient, self.fluid.density)
+        rho = self.fluid.density
+        return hydraulics.orifice_pressure_drop(q, area, self.discharge_coefficient, rho)
 
     def rebound_force(self, v, current):
         """F_reb [N] (eq. 7, gauge), the force law of the rebound stroke, at speed `v`."""

@@ -1,10 +1,12 @@
 r"""Magnetic material laws: B–H curves of steels and MR fluids.
 
-A material is an `equinox.Module` with the constitutive law in both directions, each in
-closed form so a reluctance circuit can be solved for flux with a single scalar root:
+A material is an `AbstractMagneticMaterial` with the constitutive law in both directions,
+each in closed form so a reluctance circuit can be solved for flux with a single scalar
+root:
 
 - `flux_density(h)`: $B$ [T] at field strength $H$ [A/m];
-- `field_strength(b)`: $H$ [A/m] at flux density $B$ [T].
+- `field_strength(b)`: $H$ [A/m] at flux density $B$ [T];
+- `initial_relative_permeability`: $\mu_{r,0}$ [-], the slope $B/(\mu_0 H)$ at $H \to 0$.
 
 `FrohlichKennelly` is the saturating law
 $B = \mu_0 H + J_s \dfrac{H}{H_k + |H|}$ (Fröhlich 1881, Kennelly 1891; see e.g.
@@ -25,18 +27,35 @@ Catalogue (fits and their sources are in each docstring): `STEEL_1010` (AISI 101
 
 from __future__ import annotations
 
+import abc
 import math
 
-import equinox as eqx
 import jax.numpy as jnp
 
-from ._validation import check_positive, check_range
+from .._fields import AbstractModel, FloatLike, positive, quantity
 
 MU0 = 4e-7 * math.pi
 """Vacuum permeability [H/m]."""
 
 
-class FrohlichKennelly(eqx.Module):
+class AbstractMagneticMaterial(AbstractModel):
+    """A B–H law, in both directions (module docstring)."""
+
+    @property
+    @abc.abstractmethod
+    def initial_relative_permeability(self):
+        """$\\mu_{r,0}$ [-]: the small-field relative permeability."""
+
+    @abc.abstractmethod
+    def flux_density(self, h):
+        """$B$ [T] at field strength `h` [A/m]."""
+
+    @abc.abstractmethod
+    def field_strength(self, b):
+        """$H$ [A/m] at flux density `b` [T]."""
+
+
+class FrohlichKennelly(AbstractMagneticMaterial):
     r"""Saturating B–H law $B = \mu_0 H + J_s H/(H_k + |H|)$ (module docstring).
 
     **Arguments:**
@@ -44,12 +63,8 @@ class FrohlichKennelly(eqx.Module):
     - `knee_field`: $H_k$ [A/m], the field at which half of $J_s$ is reached.
     """
 
-    saturation_polarization: float = 1.0
-    knee_field: float = 1000.0
-
-    def __check_init__(self):
-        check_positive("saturation_polarization", self.saturation_polarization, unit="T")
-        check_positive("knee_field", self.knee_field, unit="A/m")
+    saturation_polarization: FloatLike = positive(1.0, "T")
+    knee_field: FloatLike = positive(1000.0, "A/m")
 
     @property
     def initial_relative_permeability(self):
@@ -77,15 +92,13 @@ class FrohlichKennelly(eqx.Module):
         return b * g
 
 
-class LinearMaterial(eqx.Module):
-    """Constant relative permeability $B = \\mu_0 \\mu_r H$ (no saturation)."""
+class LinearMaterial(AbstractMagneticMaterial):
+    """Constant relative permeability $B = \\mu_0 \\mu_r H$ (no saturation).
 
-    relative_permeability: float = 1.0
+    **Arguments:** `relative_permeability` $\\mu_r \\ge 1$ [-].
+    """
 
-    def __check_init__(self):
-        check_range(
-            "relative_permeability", self.relative_permeability, 1.0, math.inf, high_open=True
-        )
+    relative_permeability: FloatLike = quantity(1.0, "", low=1.0)
 
     def flux_density(self, h):
         """$B$ [T] at `h` [A/m]."""

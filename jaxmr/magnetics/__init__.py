@@ -1,0 +1,45 @@
+"""Magnetics of MR dampers: B–H laws, reluctance elements, the nonlinear series circuit,
+coils and calibrated gap-field laws.
+
+- `materials`: steel and fluid B–H laws (`FrohlichKennelly`, `LinearMaterial`) and their
+  catalogue (`STEEL_1010`, `MRF_132DG_BH`, `carlson_flux_density`);
+- `elements`: lumped flux tubes (`GapElement`, `AxialShell`, `AxialCylinder`,
+  `RadialDisk`, `ConicalGap`);
+- `circuit`: `SeriesCircuit` and its Newton flux solve, `piston_circuit`,
+  `gap_flux_density`, `incremental_inductance`;
+- `coil`: `Coil` (turns, resistance, inductance, time constant, power);
+- `field_law`: `SaturatingFieldLaw`, a calibrated $B(i)$ where no circuit is modelled.
+
+The public names of these modules are re-exported here.
+"""
+
+from . import circuit as circuit
+from . import coil as coil
+from . import elements as elements
+from . import field_law as field_law
+from . import materials as materials
+from .circuit import CircuitSolution as CircuitSolution
+from .circuit import SeriesCircuit as SeriesCircuit
+from .circuit import gap_flux_density as gap_flux_density
+from .circuit import incremental_inductance as incremental_inductance
+from .circuit import piston_circuit as piston_circuit
+from .coil import COPPER_RESISTIVITY as COPPER_RESISTIVITY
+from .coil import COPPER_TEMPERATURE_COEFFICIENT as COPPER_TEMPERATURE_COEFFICIENT
+from .coil import MAX_FILL_FACTOR as MAX_FILL_FACTOR
+from .coil import Coil as Coil
+from .elements import AbstractElement as AbstractElement
+from .elements import AbstractUniformElement as AbstractUniformElement
+from .elements import AxialCylinder as AxialCylinder
+from .elements import AxialShell as AxialShell
+from .elements import ConicalGap as ConicalGap
+from .elements import GapElement as GapElement
+from .elements import RadialDisk as RadialDisk
+from .field_law import SaturatingFieldLaw as SaturatingFieldLaw
+from .materials import MRF_132DG_BH as MRF_132DG_BH
+from .materials import MU0 as MU0
+from .materials import STEEL_10 as STEEL_10
+from .materials import STEEL_1010 as STEEL_1010
+from .materials import AbstractMagneticMaterial as AbstractMagneticMaterial
+from .materials import FrohlichKennelly as FrohlichKennelly
+from .materials import LinearMaterial as LinearMaterial
+from .materials import carlson_flux_density as carlson_flux_density
