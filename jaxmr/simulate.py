@@ -21,9 +21,9 @@ import jax
 import jax.numpy as jnp
 
 from .engines import RESULTS, AbstractEngine, RK4Scan
-from .metrics import weighting_filter
 from .rig import Motion, prescribed_motion, sine_motion
 from .vehicles import AbstractVehicle
+from .weighting import weighting_filter
 
 
 class Integrals(eqx.Module):
