@@ -60,7 +60,7 @@ def main():
         "linear": (mr.dampers.Linear(damping=1500.0), None),
         "NDS-MRD + skyhook": (
             mr.dampers.DisplacementSensitive(velocity_smoothing=0.01).tabulated(),
-            mr.control.Skyhook(gain=20.0),
+            mr.control.Controller(mr.control.Skyhook(gain=20.0)),
         ),
     }
     for name, (damper, ctrl) in cases.items():

@@ -10,7 +10,6 @@ from . import design as design
 from . import flow as flow
 from . import fluids as fluids
 from . import hysteresis as hysteresis
-from . import lqr as lqr
 from . import magnetics as magnetics
 from . import materials as materials
 from . import metrics as metrics

@@ -90,7 +90,7 @@ def nds_system(p, base_damper, base_controller):
          p["wire_diameter"]),
     )  # fmt: skip
     ctrl = eqx.tree_at(
-        lambda c: (c.gain, c.max_current),
+        lambda c: (c.law.gain, c.max_current),
         base_controller,
         (p["skyhook_gain"], p["max_current"]),
     )
@@ -138,7 +138,7 @@ class DesignProblem(eqx.Module):
     parameters: tuple = eqx.field(static=True)
     vehicle: QuarterCar
     base_damper: DisplacementSensitive
-    base_controller: control.Skyhook
+    base_controller: control.Controller
     roads: roads.Road
     heldout_roads: roads.Road
     limits: Limits
@@ -332,7 +332,7 @@ def default_problem(
         sharded = jax.device_count() > 1
     vehicle = QuarterCar()
     base = DisplacementSensitive(velocity_smoothing=velocity_smoothing, slices_per_pole=2)
-    ctrl = control.Skyhook(gain=20.0, max_current=2.5)
+    ctrl = control.Controller(control.Skyhook(gain=20.0), max_current=2.5)
     key = jax.random.key(seed)
     train = road_batch(classes, speeds, realisations, duration, dt, key)
     held = road_batch(classes, speeds, realisations, duration, dt, jax.random.key(seed + 1))

@@ -352,5 +352,5 @@ def default_configurations():
     nds = DisplacementSensitive(velocity_smoothing=0.01, slices_per_pole=2).tabulated()
     return {
         "passive": (Linear(damping=1500.0), None),
-        "NDS-MRD + skyhook": (nds, control.Skyhook(gain=20.0, max_current=2.5)),
+        "NDS-MRD + skyhook": (nds, control.Controller(control.Skyhook(gain=20.0), max_current=2.5)),
     }

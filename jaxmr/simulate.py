@@ -31,6 +31,7 @@ import jax
 import jax.numpy as jnp
 
 from . import metrics as _metrics
+from .control import as_controller
 from .vehicles import AbstractVehicle
 
 N_INTEGRALS = 5
@@ -327,6 +328,7 @@ def simulate(
 
     **Returns:** a `SimulationResult`.
     """
+    controller = as_controller(controller)
     if engine not in ("rk4", "diffrax"):
         raise ValueError(f"engine must be 'rk4' or 'diffrax'; got {engine!r}")
     if engine == "rk4" and substeps is None:

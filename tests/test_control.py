@@ -1,4 +1,5 @@
-"""Controllers: switching laws, saturation, gradients, validation; the seed 003 gain rule."""
+"""Controllers: demand laws, the saturating Controller, gradients, validation; the seed 003
+gain rule."""
 
 from __future__ import annotations
 
@@ -12,16 +13,21 @@ import numpy as np
 import pytest
 from helpers import assert_grad_matches_fd, finite_difference
 
+import jaxmr
 from jaxmr import control
 from jaxmr.control import (
+    AbstractDemandLaw,
+    Blend,
     ClippedOptimal,
+    Constant,
+    Controller,
     Groundhook,
-    Hybrid,
     NeuralPolicy,
-    Passive,
+    OnOffSkyhook,
     PositionProportional,
-    PositionSkyhook,
+    PositionScaled,
     Skyhook,
+    as_controller,
     impact_gain,
 )
 from jaxmr.vehicles import Measurements
@@ -46,25 +52,30 @@ def _grid():
     return Measurements(*(jnp.asarray(pts[:, j]) for j in range(4)), jnp.asarray(tyre))
 
 
-def _controllers():
+def _laws():
     sky = Skyhook(gain=15.0)
     ground = Groundhook(gain=15.0)
     return {
-        "passive": Passive(current=1.2),
+        "constant": Constant(current=1.2),
         "skyhook": sky,
-        "skyhook_on_off": Skyhook(on_off=True),
+        "skyhook_on_off": OnOffSkyhook(),
         "skyhook_base": Skyhook(gain=15.0, base_current=0.3),
         "groundhook": ground,
-        "hybrid": Hybrid(skyhook=sky, groundhook=ground, blend=0.3),
-        "position_skyhook": PositionSkyhook(skyhook=sky, position_gain=2.0),
-        # a negative position gain makes the demand negative beyond 1/√5 reference travels
-        "position_skyhook_negative": PositionSkyhook(skyhook=sky, position_gain=-5.0),
+        "hybrid": Blend(sky, ground, weight=0.3),
+        "position_skyhook": PositionScaled(sky, position_gain=2.0),
+        # a negative position gain scales the demand to zero beyond 1/√5 reference travels
+        "position_skyhook_negative": PositionScaled(sky, position_gain=-5.0),
         "position_1": PositionProportional(gain=20.0, order=1),
         "position_2": PositionProportional(gain=300.0, order=2),
         "clipped_optimal": ClippedOptimal(gains=jnp.array([2e4, 3e3, -1e4, -500.0])),
         "clipped_optimal_lqr_like": ClippedOptimal(gains=jnp.array([4.5e3, -2.9e3, 2.1e3, 800.0])),
         "neural": NeuralPolicy(jax.random.key(0), width=8, depth=2),
     }
+
+
+def _controllers():
+    """Every law under the default saturation (3 A, 0.02 A smoothing)."""
+    return {name: Controller(law) for name, law in _laws().items()}
 
 
 @eqx.filter_jit
@@ -76,39 +87,47 @@ def _on_grid(ctrl, meas):
 # Laws
 
 
-def test_passive_is_exact():
+def test_constant_is_exact():
     meas = _grid()
-    out = np.asarray(_on_grid(Passive(current=1.234), meas))
+    out = np.asarray(_on_grid(Controller(Constant(current=1.234)), meas))
     assert np.all(out == 1.234)
-    assert float(Passive(current=0.0)(_m())) == 0.0
-    assert float(Passive(current=3.0)(_m(0.2, 0.1))) == 3.0
+    assert float(Controller(Constant(current=0.0))(_m())) == 0.0
+    assert float(Controller(Constant(current=3.0))(_m(0.2, 0.1))) == 3.0
+    assert float(Controller(Constant(2.0), max_current=2.0)(_m(0.2, 0.1))) == 2.0
+    # the demand itself (unsaturated) keeps the shape of the measurements
+    assert Constant(0.5).demand(meas).shape == meas.travel.shape
 
 
 def test_skyhook_semi_active_condition():
-    sky = Skyhook(gain=5.0)
+    sky = Controller(Skyhook(gain=5.0))
     s = sky.current_smoothing
     # ż_s v < 0, far outside the product band s² = 1e-4 m²/s²: off (the clip's floor s ln 2)
     for zs, v in [(0.2, -0.3), (-0.2, 0.3), (1.0, -0.05)]:
         off = float(sky(_m(zs, 0.0, 0.0, v)))
         assert 0.0 <= off <= s * LN2 + 1e-12
-    tight = Skyhook(gain=5.0, current_smoothing=1e-7)
+    tight = Controller(Skyhook(gain=5.0), current_smoothing=1e-7)
     assert 0.0 <= float(tight(_m(0.2, 0.0, 0.0, -0.3))) < 1e-7
     # ż_s v > 0: proportional to |ż_s| (while inside (0, I_max))
     for zs, v in [(0.2, 0.3), (-0.2, -0.3), (0.1, 0.05), (-0.4, -1.0)]:
         # smooth_abs is exact to 1 - tanh(|ż_s|/s) < 1e-8 beyond 10 switch scales
         assert float(sky(_m(zs, 0.0, 0.0, v))) == pytest.approx(5.0 * abs(zs), rel=1e-8)
     assert float(sky(_m(0.8, 0.0, 0.0, 0.3))) == pytest.approx(3.0, abs=s * LN2)  # saturated
-    base = Skyhook(gain=5.0, base_current=0.5)
+    base = Controller(Skyhook(gain=5.0, base_current=0.5))
     assert float(base(_m(0.2, 0.0, 0.0, -0.3))) == pytest.approx(0.5, abs=1e-12)
     assert float(base(_m(0.2, 0.0, 0.0, 0.3))) == pytest.approx(1.5, abs=1e-12)
 
 
 def test_skyhook_on_off():
     for smoothing, tol in [(0.02, 0.02 * LN2 + 1e-12), (1e-7, 1e-6)]:
-        sky = Skyhook(on_off=True, max_current=2.5, current_smoothing=smoothing)
+        sky = Controller(OnOffSkyhook(on_current=2.5), max_current=2.5,
+                         current_smoothing=smoothing)  # fmt: skip
         assert 0.0 <= float(sky(_m(0.2, 0.0, 0.0, -0.3))) <= tol
         assert 2.5 - tol <= float(sky(_m(0.2, 0.0, 0.0, 0.3))) <= 2.5
         assert 2.5 - tol - 1e-8 <= float(sky(_m(-0.01, 0.0, 0.0, -0.1))) <= 2.5
+    # the base current adds to the on current (unsaturated demand)
+    law = OnOffSkyhook(on_current=1.0, base_current=0.25)
+    assert float(law.demand(_m(0.2, 0.0, 0.0, 0.3))) == pytest.approx(1.25, abs=1e-12)
+    assert float(law.demand(_m(0.2, 0.0, 0.0, -0.3))) == pytest.approx(0.25, abs=1e-12)
 
 
 @pytest.mark.parametrize("name", sorted(_controllers()))
@@ -124,7 +143,7 @@ def test_current_within_limits(name):
 
 @pytest.mark.parametrize("max_current", [0.5, 1.0, 6.0])
 def test_current_within_limits_other_max(max_current):
-    ctrl = Skyhook(gain=100.0, max_current=max_current)
+    ctrl = Controller(Skyhook(gain=100.0), max_current=max_current)
     out = np.asarray(_on_grid(ctrl, _grid()))
     assert out.min() >= 0.0 and out.max() <= max_current * (1 + 1e-12)
     assert out.max() == pytest.approx(max_current, rel=1e-12)
@@ -133,8 +152,8 @@ def test_current_within_limits_other_max(max_current):
 def test_current_within_limits_small_max_current():
     # The saturation needs max_current ≫ current_smoothing; below 10× it is refused.
     with pytest.raises(ValueError, match="current_smoothing"):
-        Skyhook(gain=100.0, max_current=0.01)
-    ctrl = Skyhook(gain=100.0, max_current=0.25)
+        Controller(Skyhook(gain=100.0), max_current=0.01)
+    ctrl = Controller(Skyhook(gain=100.0), max_current=0.25)
     out = np.asarray(_on_grid(ctrl, _grid()))
     assert out.min() >= 0.0 and out.max() <= 0.25
 
@@ -149,30 +168,33 @@ def test_groundhook_mirrors_skyhook():
         meas.relative_velocity,
         meas.tyre_deflection,
     )
-    ground = _on_grid(Groundhook(gain=15.0), meas)
-    sky = _on_grid(Skyhook(gain=15.0), mirrored)
+    ground = _on_grid(Controller(Groundhook(gain=15.0)), meas)
+    sky = _on_grid(Controller(Skyhook(gain=15.0)), mirrored)
     np.testing.assert_array_equal(ground, sky)
-    g = Groundhook(gain=5.0)
+    g = Controller(Groundhook(gain=5.0))
     assert float(g(_m(0.0, 0.2, 0.0, -0.3))) == pytest.approx(1.0, abs=1e-12)
     assert float(g(_m(0.0, 0.2, 0.0, 0.3))) <= g.current_smoothing * LN2 + 1e-12
 
 
-def test_hybrid_endpoints():
+def test_blend_endpoints():
     sky, ground = Skyhook(gain=15.0), Groundhook(gain=5.0)
     meas = _grid()
-    s, g = _on_grid(sky, meas), _on_grid(ground, meas)
-    hybrid = lambda blend: _on_grid(Hybrid(skyhook=sky, groundhook=ground, blend=blend), meas)
+    s, g = _on_grid(Controller(sky), meas), _on_grid(Controller(ground), meas)
+    hybrid = lambda weight: _on_grid(Controller(Blend(sky, ground, weight=weight)), meas)
     np.testing.assert_array_equal(hybrid(1.0), s)
     np.testing.assert_array_equal(hybrid(0.0), g)
     # the demand blends linearly
     m = _m(0.1, -0.2, 0.0, 0.3)  # both on, demands 1.5 A and 1.0 A
-    h = Hybrid(skyhook=sky, groundhook=ground, blend=0.3)
+    h = Controller(Blend(sky, ground, weight=0.3))
     assert float(h(m)) == pytest.approx(0.3 * 1.5 + 0.7 * 1.0, rel=1e-8)
+    # blends nest: a blend of a blend is a law like any other
+    nested = Blend(Blend(sky, ground, weight=0.5), Constant(0.2), weight=0.5)
+    assert float(nested.demand(m)) == pytest.approx(0.5 * 1.25 + 0.5 * 0.2, rel=1e-8)
 
 
 def test_position_proportional():
-    lin = PositionProportional(gain=20.0, order=1)
-    quad = PositionProportional(gain=1000.0, order=2)
+    lin = Controller(PositionProportional(gain=20.0, order=1))
+    quad = Controller(PositionProportional(gain=1000.0, order=2))
     # exact where the current is > 15 current_smoothing from 0 and I_max
     for x in (0.02, 0.03, -0.03, 0.05):
         assert float(lin(_m(travel=x))) == pytest.approx(20.0 * abs(x), abs=1e-9)
@@ -183,32 +205,40 @@ def test_position_proportional():
     assert 0.0 <= float(lin(_m(travel=0.0))) <= lin.current_smoothing * LN2 + 1e-12
 
 
-def test_position_skyhook_scales_with_travel():
+def test_position_scaled_scales_with_travel():
     sky = Skyhook(gain=5.0)
-    ctrl = PositionSkyhook(skyhook=sky, position_gain=2.0, reference_travel=0.03)
+    ctrl = Controller(PositionScaled(sky, position_gain=2.0, reference_travel=0.03))
     m = _m(0.1, 0.0, 0.03, 0.2)  # sky demand 0.5 A, scale 1 + 2 (1)^2 = 3
     assert float(ctrl(m)) == pytest.approx(1.5, rel=1e-8)
-    plain = PositionSkyhook(skyhook=sky, position_gain=0.0)
-    assert float(plain(m)) == float(sky(m))
+    plain = Controller(PositionScaled(sky, position_gain=0.0))
+    assert float(plain(m)) == float(Controller(sky)(m))
+    # a negative gain lowers the demand away from the centre, down to zero (never below)
+    lower = PositionScaled(sky, position_gain=-0.5, reference_travel=0.03)
+    assert float(lower.demand(m)) == pytest.approx(0.25, rel=1e-8)
+    far = PositionScaled(sky, position_gain=-5.0, reference_travel=0.03)
+    assert float(far.demand(m)) == 0.0
+    out = np.asarray(_on_grid(far.demand, _grid()))
+    assert out.min() == 0.0
 
 
 def test_clipped_optimal_semi_active_condition():
     """i = |F_d|/k_F (saturated at I_max) where F_d v > 0, zero where F_d v < 0, with
     F_d = −K [x, ż_s, z_u − z_r, ż_u]."""
     gains = jnp.array([4.5e3, -2.9e3, 2.1e3, 800.0])
-    ctrl = ClippedOptimal(gains=gains, force_per_current=400.0, max_current=3.0)
+    law = ClippedOptimal(gains=gains, force_per_current=400.0)
+    ctrl = Controller(law, max_current=3.0)
     meas = _grid()
     out = np.asarray(_on_grid(ctrl, meas))
     y = np.stack(
         [meas.travel, meas.sprung_velocity, meas.tyre_deflection, meas.unsprung_velocity], -1
     )
     fd = -(y @ np.asarray(gains))
-    np.testing.assert_allclose(_on_grid(ctrl.desired_force, meas), fd, rtol=1e-14, atol=1e-11)
+    np.testing.assert_allclose(_on_grid(law.desired_force, meas), fd, rtol=1e-14, atol=1e-11)
     power = fd * np.asarray(meas.relative_velocity)
-    band = ctrl.force_smoothing * ctrl.velocity_smoothing  # 0.1 W
-    wanted = np.abs(fd) / ctrl.force_per_current
+    band = law.force_smoothing * law.velocity_smoothing  # 0.1 W
+    wanted = np.abs(fd) / law.force_per_current
     off = power < -25 * band
-    on = (power > 25 * band) & (np.abs(fd) > 10 * ctrl.force_smoothing)
+    on = (power > 25 * band) & (np.abs(fd) > 10 * law.force_smoothing)
     inside = on & (wanted > 0.5) & (wanted < ctrl.max_current - 0.5)
     saturated = on & (wanted > ctrl.max_current + 0.5)
     assert off.sum() > 1000 and inside.sum() > 100 and saturated.sum() > 1000
@@ -220,10 +250,10 @@ def test_clipped_optimal_semi_active_condition():
         values = {"sprung": 0.0, "unsprung": 0.0, "travel": 0.0, "tyre": 0.0}
         values[name] = 0.01
         m = _m(values["sprung"], values["unsprung"], values["travel"], 0.0, values["tyre"])
-        assert float(ctrl.desired_force(m)) == pytest.approx(-0.01 * float(gains[j]), rel=1e-14)
+        assert float(law.desired_force(m)) == pytest.approx(-0.01 * float(gains[j]), rel=1e-14)
     # an example: x = 1 cm, ż_s = 0.2 m/s, ż_u = −0.05 m/s (v = 0.25) → F_d = 575 N, 1.4375 A
     m = _m(0.2, -0.05, 0.01, tyre=0.0)
-    assert float(ctrl.desired_force(m)) == pytest.approx(-45.0 + 580.0 + 40.0, rel=1e-14)
+    assert float(law.desired_force(m)) == pytest.approx(-45.0 + 580.0 + 40.0, rel=1e-14)
     assert float(ctrl(m)) == pytest.approx(575.0 / 400.0, rel=1e-10)
     assert float(ctrl(_m(-0.2, 0.05, -0.01))) == pytest.approx(575.0 / 400.0, rel=1e-10)
     assert float(ctrl(_m(0.2, -0.05, 0.01, relative=-0.25))) <= 1e-15  # F_d v < 0: off
@@ -233,17 +263,18 @@ def test_clipped_optimal_passive_gains_are_always_on():
     """K = [0, −c, 0, c] asks for the passive force F_d = c v: always dissipative, so the
     current is c|v|/k_F everywhere beyond the smoothing."""
     c, kf = 1500.0, 1000.0
-    ctrl = ClippedOptimal(gains=jnp.array([0.0, -c, 0.0, c]), force_per_current=kf)
+    law = ClippedOptimal(gains=jnp.array([0.0, -c, 0.0, c]), force_per_current=kf)
+    ctrl = Controller(law)
     for zs, zu in [(0.3, 0.1), (-0.2, 0.1), (0.05, 0.9), (-0.5, -0.8)]:
         v = zs - zu
-        assert float(ctrl.desired_force(_m(zs, zu, 0.02, tyre=0.003))) == pytest.approx(c * v)
+        assert float(law.desired_force(_m(zs, zu, 0.02, tyre=0.003))) == pytest.approx(c * v)
         assert float(ctrl(_m(zs, zu, 0.02, tyre=0.003))) == pytest.approx(
             min(c * abs(v) / kf, 3.0), abs=1e-9 + (abs(c * v / kf - 3.0) < 0.5) * 0.02 * LN2
         )
 
 
 def test_clipped_optimal_batched_measurements_without_vmap():
-    ctrl = ClippedOptimal(gains=jnp.array([4.5e3, -2.9e3, 2.1e3, 800.0]))
+    ctrl = Controller(ClippedOptimal(gains=jnp.array([4.5e3, -2.9e3, 2.1e3, 800.0])))
     meas = _grid()
     # a scalar tyre deflection broadcasts over batched measurements
     flat = Measurements(meas.sprung_velocity, meas.unsprung_velocity, meas.travel,
@@ -260,7 +291,7 @@ def test_clipped_optimal_batched_measurements_without_vmap():
 
 
 def test_neural_policy_runs_and_differentiates():
-    policy = NeuralPolicy(jax.random.key(1), width=8, depth=2)
+    policy = Controller(NeuralPolicy(jax.random.key(1), width=8, depth=2))
     meas = _grid()
     out = np.asarray(_on_grid(policy, meas))
     assert np.all(np.isfinite(out)) and np.all((out >= 0) & (out <= 3.0 * (1 + 1e-14)))
@@ -274,10 +305,10 @@ def test_neural_policy_runs_and_differentiates():
         assert leaves and all(bool(jnp.all(jnp.isfinite(g))) for g in leaves)
         assert any(float(jnp.max(jnp.abs(g))) > 0 for g in leaves)
     # a directional derivative along the first layer's weights matches finite differences
-    w0 = policy.mlp.layers[0].weight
+    w0 = policy.law.mlp.layers[0].weight
     direction = jax.random.normal(jax.random.key(2), w0.shape)
     small = _m(0.1, -0.2, 0.01, 0.3)
-    first = lambda p: p.mlp.layers[0].weight
+    first = lambda p: p.law.mlp.layers[0].weight
     along = lambda t: eqx.tree_at(first, policy, w0 + t * direction)(small) ** 2
     g = jax.grad(along)(0.0)
     h = 1e-6
@@ -288,35 +319,37 @@ def test_neural_policy_runs_and_differentiates():
 # ---------------------------------------------------------------------------------------
 # Gradients with respect to the gains, including exactly at zero velocity
 
+_LQR_LIKE = ClippedOptimal(gains=jnp.array([4.5e3, -2.9e3, 2.1e3, 800.0]))
 _GAIN_CASES = {
-    "passive.current": (Passive(current=1.2), lambda c: c.current),
-    "skyhook.gain": (Skyhook(gain=15.0), lambda c: c.gain),
-    "skyhook.base_current": (Skyhook(gain=15.0, base_current=0.4), lambda c: c.base_current),
-    "skyhook.switch_scale": (Skyhook(gain=15.0), lambda c: c.switch_scale),
-    "skyhook_on_off.max_current": (Skyhook(on_off=True), lambda c: c.max_current),
-    "groundhook.gain": (Groundhook(gain=15.0), lambda c: c.gain),
-    "hybrid.blend": (
-        Hybrid(skyhook=Skyhook(gain=15.0), groundhook=Groundhook(gain=25.0), blend=0.4),
-        lambda c: c.blend,
+    "constant.current": (Constant(current=1.2), lambda c: c.law.current),
+    "skyhook.gain": (Skyhook(gain=15.0), lambda c: c.law.gain),
+    "skyhook.base_current": (Skyhook(gain=15.0, base_current=0.4), lambda c: c.law.base_current),
+    "skyhook.switch_scale": (Skyhook(gain=15.0), lambda c: c.law.switch_scale),
+    "skyhook.max_current": (Skyhook(gain=15.0), lambda c: c.max_current),
+    "skyhook.current_smoothing": (Skyhook(gain=15.0), lambda c: c.current_smoothing),
+    "skyhook_on_off.on_current": (OnOffSkyhook(), lambda c: c.law.on_current),
+    "skyhook_on_off.max_current": (OnOffSkyhook(), lambda c: c.max_current),
+    "groundhook.gain": (Groundhook(gain=15.0), lambda c: c.law.gain),
+    "hybrid.weight": (
+        Blend(Skyhook(gain=15.0), Groundhook(gain=25.0), weight=0.4),
+        lambda c: c.law.weight,
+    ),
+    "hybrid.first.gain": (
+        Blend(Skyhook(gain=15.0), Groundhook(gain=25.0), weight=0.4),
+        lambda c: c.law.first.gain,
     ),
     "position_skyhook.position_gain": (
-        PositionSkyhook(skyhook=Skyhook(gain=15.0), position_gain=2.0),
-        lambda c: c.position_gain,
+        PositionScaled(Skyhook(gain=15.0), position_gain=2.0),
+        lambda c: c.law.position_gain,
     ),
-    "position_1.gain": (PositionProportional(gain=20.0, order=1), lambda c: c.gain),
-    "position_2.gain": (PositionProportional(gain=300.0, order=2), lambda c: c.gain),
+    "position_1.gain": (PositionProportional(gain=20.0, order=1), lambda c: c.law.gain),
+    "position_2.gain": (PositionProportional(gain=300.0, order=2), lambda c: c.law.gain),
     "clipped_optimal.gains": (
         ClippedOptimal(gains=jnp.array([2e4, 3e3, -1e4, -500.0])),
-        lambda c: c.gains,
+        lambda c: c.law.gains,
     ),
-    "clipped_optimal.force_smoothing": (
-        ClippedOptimal(gains=jnp.array([4.5e3, -2.9e3, 2.1e3, 800.0])),
-        lambda c: c.force_smoothing,
-    ),
-    "clipped_optimal.velocity_smoothing": (
-        ClippedOptimal(gains=jnp.array([4.5e3, -2.9e3, 2.1e3, 800.0])),
-        lambda c: c.velocity_smoothing,
-    ),
+    "clipped_optimal.force_smoothing": (_LQR_LIKE, lambda c: c.law.force_smoothing),
+    "clipped_optimal.velocity_smoothing": (_LQR_LIKE, lambda c: c.law.velocity_smoothing),
 }
 
 _POINTS = [
@@ -331,7 +364,8 @@ _POINTS = [
 
 @pytest.mark.parametrize("case", sorted(_GAIN_CASES))
 def test_gain_gradients_match_fd(case):
-    ctrl, where = _GAIN_CASES[case]
+    law, where = _GAIN_CASES[case]
+    ctrl = Controller(law)
     theta0 = jnp.asarray(where(ctrl), dtype=float)
     for meas in _POINTS:
         f = jax.jit(lambda th, m=meas: eqx.tree_at(where, ctrl, th)(m))
@@ -364,21 +398,28 @@ def test_measurement_gradients_finite_at_rest(name):
 @pytest.mark.parametrize(
     "build, name",
     [
-        (lambda: Passive(current=-0.1), "current"),
-        (lambda: Passive(max_current=0.0), "max_current"),
+        (lambda: Constant(current=-0.1), "current"),
+        (lambda: Controller(Constant(), max_current=0.0), "max_current"),
+        (lambda: Controller(Constant(current=3.5)), "current"),
+        (lambda: Controller(Constant(current=1.0), max_current=0.5), "current"),
         (lambda: Skyhook(gain=-1.0), "gain"),
-        (lambda: Skyhook(max_current=-3.0), "max_current"),
+        (lambda: Controller(Skyhook(), max_current=-3.0), "max_current"),
         (lambda: Skyhook(switch_scale=0.0), "switch_scale"),
-        (lambda: Skyhook(current_smoothing=0.0), "current_smoothing"),
+        (lambda: Controller(Skyhook(), current_smoothing=0.0), "current_smoothing"),
+        (lambda: Controller(Skyhook(), current_smoothing=0.5), "current_smoothing"),
         (lambda: Skyhook(base_current=-1.0), "base_current"),
         (lambda: Skyhook(gain=float("nan")), "gain"),
+        (lambda: OnOffSkyhook(on_current=-1.0), "on_current"),
+        (lambda: OnOffSkyhook(switch_scale=0.0), "switch_scale"),
         (lambda: Groundhook(gain=-1.0), "gain"),
-        (lambda: Groundhook(max_current=float("inf")), "max_current"),
-        (lambda: Hybrid(skyhook=Skyhook(), groundhook=Groundhook(), blend=1.5), "blend"),
-        (lambda: PositionSkyhook(skyhook=Skyhook(), reference_travel=0.0), "reference_travel"),
+        (lambda: Groundhook(switch_scale=-0.01), "switch_scale"),
+        (lambda: Controller(Groundhook(), max_current=float("inf")), "max_current"),
+        (lambda: Blend(Skyhook(), Groundhook(), weight=1.5), "weight"),
+        (lambda: PositionScaled(Skyhook(), reference_travel=0.0), "reference_travel"),
+        (lambda: PositionScaled(Skyhook(), position_gain=float("inf")), "position_gain"),
         (lambda: PositionProportional(gain=-2.0), "gain"),
         (lambda: PositionProportional(order=3), "order"),
-        (lambda: PositionProportional(max_current=0.0), "max_current"),
+        (lambda: PositionProportional(position_smoothing=0.0), "position_smoothing"),
         (lambda: ClippedOptimal(gains=jnp.zeros(4), force_per_current=0.0), "force_per_current"),
         (lambda: ClippedOptimal(gains=jnp.zeros(4), force_smoothing=0.0), "force_smoothing"),
         (lambda: ClippedOptimal(gains=jnp.zeros(4), force_smoothing=-1.0), "force_smoothing"),
@@ -389,12 +430,69 @@ def test_measurement_gradients_finite_at_rest(name):
         ),
         (lambda: ClippedOptimal(gains=jnp.zeros(3)), "gains"),
         (lambda: ClippedOptimal(gains=jnp.array([0.0, float("inf"), 0.0, 0.0])), "gains"),
-        (lambda: NeuralPolicy(jax.random.key(0), max_current=-1.0), "max_current"),
+        (lambda: Controller(NeuralPolicy(jax.random.key(0)), max_current=-1.0), "max_current"),
+        (lambda: NeuralPolicy(jax.random.key(0), input_scale=(1.0, 1.0, 0.0, 1.0)), "input_scale"),
+        (lambda: NeuralPolicy(jax.random.key(0), input_scale=(1.0, 1.0, 1.0)), "input_scale"),
     ],
 )
 def test_bad_parameters_raise(build, name):
     with pytest.raises(ValueError, match=rf"^{name} must"):
         build()
+
+
+# ---------------------------------------------------------------------------------------
+# Composition: one saturating Controller around a law
+
+
+def test_as_controller():
+    law = Skyhook(gain=12.0)
+    assert as_controller(None) is None
+    wrapped = as_controller(law)
+    assert isinstance(wrapped, Controller) and wrapped.law is law
+    assert float(wrapped.max_current) == 3.0 and float(wrapped.current_smoothing) == 0.02
+    ctrl = Controller(law, max_current=2.0)
+    assert as_controller(ctrl) is ctrl
+    for bad in (3.0, "skyhook", law.demand):
+        with pytest.raises(TypeError, match=type(bad).__name__):
+            as_controller(bad)
+    # a controller is not a law: no controller holds another one
+    for build in (lambda: Blend(ctrl, law), lambda: Blend(law, ctrl),
+                  lambda: PositionScaled(ctrl), lambda: Controller(ctrl)):  # fmt: skip
+        with pytest.raises(TypeError, match="Controller"):
+            build()
+
+
+def test_laws_are_unsaturated_and_nonnegative():
+    """Every law's demand is ≥ 0 (up to rounding) and is not limited to I_max: the
+    Controller alone saturates."""
+    meas = _grid()
+    for name, law in _laws().items():
+        assert isinstance(law, AbstractDemandLaw)
+        demand = np.asarray(_on_grid(law.demand, meas))
+        assert np.all(np.isfinite(demand)) and demand.min() >= -1e-12, name
+    big = np.asarray(_on_grid(Skyhook(gain=100.0).demand, meas))
+    assert big.max() > 100.0  # 100 A·s/m at 5 m/s
+    assert float(jnp.max(_on_grid(Controller(Skyhook(gain=100.0)), meas))) <= 3.0
+
+
+def test_gain_changes_with_tree_at():
+    ctrl = Controller(Skyhook(gain=10.0), max_current=2.5)
+    m = _m(0.1, 0.0, 0.0, 0.2)
+    f = jax.jit(lambda g: eqx.tree_at(lambda c: c.law.gain, ctrl, g)(m))
+    assert float(f(jnp.asarray(10.0))) == pytest.approx(1.0, rel=1e-8)
+    assert float(f(jnp.asarray(15.0))) == pytest.approx(1.5, rel=1e-8)
+    assert float(jax.grad(f)(jnp.asarray(10.0))) == pytest.approx(0.1, rel=1e-6)
+
+
+def test_simulate_wraps_a_bare_law():
+    car = jaxmr.QuarterCar()
+    damper = jaxmr.hysteresis.Bingham()
+    road = jaxmr.roads.sine(amplitude=0.02, frequency=1.5, duration=0.3, dt=1e-3)
+    bare = jaxmr.simulate(car, damper, road, Skyhook(gain=20.0), save=False)
+    wrapped = jaxmr.simulate(car, damper, road, Controller(Skyhook(gain=20.0)), save=False)
+    assert float(bare.weighted_rms_acceleration) == float(wrapped.weighted_rms_acceleration)
+    with pytest.raises(TypeError, match="float"):
+        jaxmr.simulate(car, damper, road, 20.0, save=False)
 
 
 # ---------------------------------------------------------------------------------------

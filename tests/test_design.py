@@ -110,7 +110,8 @@ def test_sensitivities_are_normalised_gradients(small):
 
 def test_design_smoothing_changes_comfort_by_under_one_percent():
     roads = design.road_batch(("B",), (10.0,), 1, 2.0, 1e-3, jax.random.key(0))
-    car, sky = mr.QuarterCar(), mr.control.Skyhook(gain=20.0, max_current=2.5)
+    car = mr.QuarterCar()
+    sky = mr.control.Controller(mr.control.Skyhook(gain=20.0), max_current=2.5)
     values = []
     for vs in (0.002, 0.01):
         d = mr.dampers.DisplacementSensitive(velocity_smoothing=vs, slices_per_pole=2)

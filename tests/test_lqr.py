@@ -11,10 +11,9 @@ import pytest
 import scipy.linalg as sl
 from helpers import assert_grad_matches_fd
 
-import jaxmr
-from jaxmr import lqr
-from jaxmr.control import ClippedOptimal
-from jaxmr.lqr import lqr_gain, quarter_car_lqr, quarter_car_state_space, solve_care
+from jaxmr import control
+from jaxmr.control import ClippedOptimal, Controller, quarter_car_lqr, quarter_car_state_space
+from jaxmr.control.riccati import lqr_gain, solve_care
 from jaxmr.vehicles import Measurements, QuarterCar
 
 _solve = eqx.filter_jit(solve_care)
@@ -241,20 +240,25 @@ def test_passive_damping_plant_gives_the_same_total_force_at_cheap_control():
 
 def test_clipped_optimal_lqr_gains_and_gradient():
     car = QuarterCar()
-    ctrl = ClippedOptimal.lqr(car, travel_weight=5e3, force_per_current=400.0, max_current=2.5)
-    np.testing.assert_array_equal(ctrl.gains, quarter_car_lqr(car, travel_weight=5e3))
-    assert ctrl.force_per_current == 400.0 and ctrl.max_current == 2.5
+    law = ClippedOptimal.lqr(car, travel_weight=5e3, force_per_current=400.0)
+    ctrl = Controller(law, max_current=2.5)
+    np.testing.assert_array_equal(law.gains, quarter_car_lqr(car, travel_weight=5e3))
+    assert law.force_per_current == 400.0 and ctrl.max_current == 2.5
     # skyhook-like: the largest velocity gain is a negative gain on ż_s (F_d ∝ +ż_s)
-    assert float(ctrl.gains[1]) < 0.0
+    assert float(law.gains[1]) < 0.0
     # a state where the demand is realisable (F_d v > 0) and within (0, I_max)
     m = Measurements(*(jnp.asarray(v) for v in (0.15, 0.05, 0.004, 0.1, -0.001)))
-    fd = float(ctrl.desired_force(m))
+    fd = float(law.desired_force(m))
     assert fd * 0.1 > 0
     assert float(ctrl(m)) == pytest.approx(abs(fd) / 400.0, rel=1e-8)
+    # the saturation is the controller's, not the law's
+    for name in ("max_current", "current_smoothing"):
+        with pytest.raises(TypeError, match=name):
+            ClippedOptimal.lqr(car, **{name: 2.5})
 
     @eqx.filter_jit
     def current(w):
-        return ClippedOptimal.lqr(car, travel_weight=w, force_per_current=400.0)(m)
+        return Controller(ClippedOptimal.lqr(car, travel_weight=w, force_per_current=400.0))(m)
 
     assert_grad_matches_fd(current, 5e3, rtol=1e-6, rel_step=1e-6)
 
@@ -317,5 +321,6 @@ def test_bad_weights_raise(kwargs, name):
 
 
 def test_exported():
-    assert jaxmr.lqr is lqr
-    assert lqr.solve_care is solve_care
+    assert control.riccati.solve_care is solve_care
+    assert control.solve_care is solve_care and control.lqr_gain is lqr_gain
+    assert control.state_space.quarter_car_state_space is quarter_car_state_space

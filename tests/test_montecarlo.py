@@ -33,7 +33,7 @@ def configurations():
     )
     return {
         "passive": (Linear(damping=1500.0), None),
-        "nds": (nds, control.Skyhook(gain=20.0, max_current=2.5)),
+        "nds": (nds, control.Controller(control.Skyhook(gain=20.0), max_current=2.5)),
     }
 
 

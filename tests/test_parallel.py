@@ -130,7 +130,7 @@ _SIMULATE = _HEADER + textwrap.dedent(
     roads = jax.vmap(lambda k: mr.roads.iso8608("C", speed=20.0, duration=0.5, dt=1e-3,
                                                 key=k))(keys)
     car, base = mr.QuarterCar(), mr.hysteresis.Bingham()
-    sky = mr.control.Skyhook(gain=20.0, max_current=2.0)
+    sky = mr.control.Controller(mr.control.Skyhook(gain=20.0), max_current=2.0)
     n_sub = mr.stable_substeps(car, base, 1e-3, sky)
 
     def one(road, damper, ctrl):
@@ -138,7 +138,7 @@ _SIMULATE = _HEADER + textwrap.dedent(
 
     def loss(p, mesh):
         damper = eqx.tree_at(lambda d: d.c0_a, base, p[0])
-        ctrl = eqx.tree_at(lambda c: c.gain, sky, p[1])
+        ctrl = eqx.tree_at(lambda c: c.law.gain, sky, p[1])
         out = parallel.batch_map(one, mesh)(roads, damper, ctrl)
         return jnp.mean(out.weighted_rms_acceleration + out.tyre_load_ratio)
 

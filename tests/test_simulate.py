@@ -81,7 +81,7 @@ def test_iso_road_rms_matches_frequency_domain_integral():
 def test_engines_agree_on_a_nonlinear_damper_with_control():
     nds = mr.dampers.DisplacementSensitive(velocity_smoothing=0.01).tabulated()
     road = mr.roads.bump(height=0.05, length=2.0, speed=10.0, duration=1.5, dt=1e-3)
-    sky = mr.control.Skyhook(gain=15.0)
+    sky = mr.control.Controller(mr.control.Skyhook(gain=15.0))
     n = stable_substeps(CAR, nds, road.dt, sky)
     fixed = run(CAR, nds, road, sky, substeps=4 * n)
     default = run(CAR, nds, road, sky, substeps=n)
@@ -128,13 +128,13 @@ def test_gradients_through_simulate_match_finite_differences_under_vmap():
     roads = jax.vmap(lambda k: mr.roads.iso8608("C", speed=20.0, duration=1.0, dt=1e-3,
                                                 key=k))(road_keys)  # fmt: skip
     base = mr.dampers.DisplacementSensitive(velocity_smoothing=0.01)
-    sky = mr.control.Skyhook(gain=15.0)
+    sky = mr.control.Controller(mr.control.Skyhook(gain=15.0))
     n = stable_substeps(CAR, base, 1e-3, sky)
 
     def loss(p):
         prof = eqx.tree_at(lambda g: g.cylinder_gap, base.gap_profile, p[0])
         d = eqx.tree_at(lambda m: (m.gap_profile, m.wire_diameter), base, (prof, p[1]))
-        c = eqx.tree_at(lambda s: s.gain, sky, p[2])
+        c = eqx.tree_at(lambda s: s.law.gain, sky, p[2])
         d = d.tabulated(n_travel=9, n_current=6)
         out = jax.vmap(lambda r: mr.simulate(CAR, d, r, c, substeps=n, save=False))(roads)
         return jnp.mean(out.weighted_rms_acceleration)
@@ -150,7 +150,8 @@ def test_switching_controller_gradients_are_finite():
     damper = mr.dampers.MixedMode(velocity_smoothing=0.01).tabulated(n_travel=9, n_current=6)
 
     def loss(p):
-        c = mr.control.Skyhook(max_current=p[0], switch_scale=p[1], on_off=True)
+        law = mr.control.OnOffSkyhook(on_current=p[0], switch_scale=p[1])
+        c = mr.control.Controller(law, max_current=p[0])
         return mr.simulate(CAR, damper, road, c, substeps=4, save=False).vdv
 
     g = jax.jit(jax.grad(loss))(jnp.array([2.0, 0.01]))
@@ -180,7 +181,7 @@ def test_default_step_is_converged_for_every_damper(damper):
     # `stable_substeps` bounds the explicit step by the damper's slopes at rest; the metrics
     # then change by less than 1 % (the smoothing budget of DESIGN.md §3) when it is halved.
     road = mr.roads.iso8608("D", speed=20.0, duration=1.0, dt=1e-3, key=jax.random.key(7))
-    ctrl = mr.control.Passive(current=1.0)
+    ctrl = mr.control.Controller(mr.control.Constant(current=1.0))
     n = stable_substeps(CAR, damper, road.dt, ctrl)
     coarse = run(CAR, damper, road, ctrl, substeps=n, save=False)
     fine = run(CAR, damper, road, ctrl, substeps=2 * n, save=False)

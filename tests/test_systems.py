@@ -16,7 +16,7 @@ from scipy.linalg import expm
 
 from jaxmr import metrics
 from jaxmr._numerics import safe_sqrt
-from jaxmr.control import Groundhook, PositionProportional, Skyhook, impact_gain
+from jaxmr.control import Controller, Groundhook, PositionProportional, Skyhook, impact_gain
 from jaxmr.dampers.base import AbstractDamper, no_state
 from jaxmr.dampers.linear import Linear
 from jaxmr.hysteresis import ElastomerBoucWen
@@ -171,8 +171,8 @@ def test_engine_mount_mr_mount_with_control():
     road = _zero_road(0.5)
     controllers = [
         None,
-        Groundhook(gain=1e3, max_current=1.6),  # on/off in the large-gain limit
-        Skyhook(gain=1e3, max_current=1.6),
+        Controller(Groundhook(gain=1e3), max_current=1.6),  # on/off in the large-gain limit
+        Controller(Skyhook(gain=1e3), max_current=1.6),
     ]
     substeps = stable_substeps(vehicle, mount, DT, controllers[1])
     rms = []
@@ -295,7 +295,7 @@ def test_impact_gain_closed_loop(order):
             order=order,
             criterion=criterion,
         )
-        ctrl = PositionProportional(gain=gain, order=order)
+        ctrl = Controller(PositionProportional(gain=gain, order=order))
         out = _run(rig, absorber, road, ctrl, substeps=stable_substeps(rig, absorber, DT, ctrl))
         peaks[criterion] = (float(jnp.max(out.suspension_travel)), float(out.final_state[1]))
     assert 0.98 * rig.stroke < peaks["work"][0] < rig.stroke

@@ -48,7 +48,7 @@ def test_dynamic_index_one_decouples_into_two_quarter_cars():
     car = HalfCar(sprung_mass=M, pitch_inertia=M * A * B, front_distance=A, rear_distance=B,
                   front_spring_stiffness=KF, rear_spring_stiffness=KR)  # fmt: skip
     damper = mr.hysteresis.SpencerBoucWen.spencer1997()
-    ctrl = mr.control.Skyhook(gain=20.0, max_current=2.0)
+    ctrl = mr.control.Controller(mr.control.Skyhook(gain=20.0), max_current=2.0)
     delay = (A + B) / 10.0
     n = mr.stable_substeps(car, damper, 1e-3, ctrl)
     axles = [(M * B / (A + B), KF, 0.2, A), (M * A / (A + B), KR, 0.2 + delay, -B)]
@@ -108,13 +108,13 @@ def test_half_car_gradients_match_finite_differences_under_vmap():
     roads = jax.vmap(lambda h: mr.roads.bump(height=h, length=2.0, speed=15.0, duration=1.0,
                                              dt=1e-3, t_start=0.1))(heights)  # fmt: skip
     damper = mr.hysteresis.Bingham()
-    sky = mr.control.Skyhook(gain=20.0, max_current=2.0)
+    sky = mr.control.Controller(mr.control.Skyhook(gain=20.0), max_current=2.0)
     n = mr.stable_substeps(HalfCar(), damper, 1e-3, sky)
 
     def loss(p):
         car = HalfCar(rear_distance=p[0], comfort_position=0.4)
         d = eqx.tree_at(lambda m: m.c0_a, damper, p[1])
-        c = eqx.tree_at(lambda s: s.gain, sky, p[2])
+        c = eqx.tree_at(lambda s: s.law.gain, sky, p[2])
         out = jax.vmap(lambda r: mr.simulate(car, d, r, c, substeps=n, save=False))(roads)
         return jnp.mean(out.weighted_rms_acceleration + out.tyre_load_ratio)
 

@@ -1,5 +1,6 @@
-r"""Linear-quadratic regulators: the continuous algebraic Riccati equation and the quarter-car
-LQR that `jaxmr.control.ClippedOptimal` clips to the semi-active constraint (DESIGN.md §7).
+r"""Linear-quadratic regulators: the continuous algebraic Riccati equation (`solve_care`) and
+the LQR gain (`lqr_gain`), differentiable implicitly; `jaxmr.control.quarter_car_lqr` builds
+the quarter-car design on them.
 
 For $\dot y = A y + B u$ and the cost
 $J = \int_0^\infty y^\top Q y + 2 y^\top N u + u^\top R u\,\mathrm{d}t$, the optimal
@@ -21,7 +22,7 @@ $$A^\top X + X A - (X B + N) R^{-1} (B^\top X + N^\top) + Q = 0.$$
 2. Newton's method (`optimistix.Newton`) on the Riccati residual from that guess. Its step
    is the Newton–Kleinman Lyapunov solve (Kleinman 1968), so it converges quadratically
    to the stabilising solution; it is differentiated implicitly
-   (`optimistix.ImplicitAdjoint`, DESIGN.md §3): gradients of $X$ and $K$ with respect to
+   (`optimistix.ImplicitAdjoint`): gradients of $X$ and $K$ with respect to
    $A, B, Q, R, N$ come from the implicit function theorem, not from the iterations.
 
 The refinement works in the balanced unknown $U = D^{-1} X D^{-1}$,
@@ -43,23 +44,15 @@ $(A - BK)^\top P + P (A - BK) = -I$ must have a positive definite solution).
 from __future__ import annotations
 
 import equinox as eqx
-import jax
 import jax.numpy as jnp
 import jax.scipy.linalg as jsl
 import numpy as np
 import optimistix as optx
 from jax import lax
 
-from ._validation import check_nonnegative, concrete, float_array
-from .vehicles import QuarterCar
+from .._validation import concrete, float_array
 
-__all__ = [
-    "QuarterCarStateSpace",
-    "lqr_gain",
-    "quarter_car_lqr",
-    "quarter_car_state_space",
-    "solve_care",
-]
+__all__ = ["lqr_gain", "solve_care"]
 
 
 # ---------------------------------------------------------------------------------------
@@ -281,154 +274,3 @@ def lqr_gain(A, B, Q, R, N=None, **kwargs):
     X = solve_care(A, B, Q, R, N, **kwargs)
     K = jsl.cho_solve(jsl.cho_factor(R, lower=True), B.T @ X + N.T)
     return K, X
-
-
-# ---------------------------------------------------------------------------------------
-# The quarter car
-
-
-class QuarterCarStateSpace(eqx.Module):
-    r"""The linear quarter car $\dot y = A y + B F + E \dot z_r$,
-    $z = C y + D F$ (`quarter_car_state_space`).
-
-    - `A` (4, 4), `B` (4, 1), `E` (4, 1): state, damper-force and road-velocity matrices
-      on $y = [x, \dot z_s, z_u - z_r, \dot z_u]$ [m, m/s, m, m/s].
-    - `C` (3, 4), `D` (3, 1): the outputs $z = [\ddot z_s, x, z_u - z_r]$
-      [m/s², m, m] (body acceleration, suspension travel, tyre deflection).
-    """
-
-    A: jax.Array
-    B: jax.Array
-    E: jax.Array
-    C: jax.Array
-    D: jax.Array
-
-
-def quarter_car_state_space(car: QuarterCar, *, passive_damping=0.0) -> QuarterCarStateSpace:
-    r"""The quarter car (`jaxmr.vehicles.QuarterCar`, linear: no bump stops) as a state space
-    with the controlled damper force $F$ [N] as input and the road velocity $\dot z_r$
-    [m/s] as disturbance.
-
-    With $x = z_s - z_u$, $x_t = z_u - z_r$ and a passive viscous damper $c_p$
-    (`passive_damping`) in parallel with $F$, both against the motion (DESIGN.md §3),
-
-    $$m_s \ddot z_s = -k_s x - c_p \dot x - F,\qquad
-      m_u \ddot z_u = k_s x + c_p \dot x + F - k_t x_t - c_t(\dot z_u - \dot z_r),$$
-
-    on the state $y = [x, \dot z_s, x_t, \dot z_u]$ (the usual choice in the LQ
-    suspension literature surveyed by Hrovat 1997, with the road velocity as the white-noise
-    input).
-
-    **Arguments:**
-    - `car`: its `sprung_mass` $m_s$ [kg], `unsprung_mass` $m_u$ [kg],
-      `spring_stiffness` $k_s$ [N/m], `tyre_stiffness` $k_t$ [N/m] and `tyre_damping`
-      $c_t$ [N·s/m] are used; bump stops are ignored (linear model).
-    - `passive_damping`: $c_p$ [N·s/m], ≥ 0.
-
-    **Returns:** a `QuarterCarStateSpace`, differentiable in the car's fields.
-    """
-    check_nonnegative("passive_damping", passive_damping, unit="N·s/m")
-    ms, mu = car.sprung_mass, car.unsprung_mass
-    ks, kt, ct = car.spring_stiffness, car.tyre_stiffness, car.tyre_damping
-    cp = passive_damping
-    dtype = jnp.result_type(*(jnp.asarray(v) for v in (ms, mu, ks, kt, ct, cp)), float)
-    z = jnp.zeros((), dtype)
-    one = jnp.ones((), dtype)
-    f = lambda v: jnp.asarray(v, dtype)
-    ms, mu, ks, kt, ct, cp = (f(v) for v in (ms, mu, ks, kt, ct, cp))
-    accel = jnp.stack([-ks / ms, -cp / ms, z, cp / ms])  # z̈_s = accel·y − F/m_s
-    A = jnp.stack(
-        [
-            jnp.stack([z, one, z, -one]),
-            accel,
-            jnp.stack([z, z, z, one]),
-            jnp.stack([ks / mu, cp / mu, -kt / mu, -(cp + ct) / mu]),
-        ]
-    )
-    B = jnp.stack([z, -one / ms, z, one / mu])[:, None]
-    E = jnp.stack([z, z, -one, ct / mu])[:, None]
-    C = jnp.stack([accel, jnp.stack([one, z, z, z]), jnp.stack([z, z, one, z])])
-    D = jnp.stack([-one / ms, z, z])[:, None]
-    return QuarterCarStateSpace(A=A, B=B, E=E, C=C, D=D)
-
-
-def quarter_car_lqr(
-    car: QuarterCar,
-    *,
-    acceleration_weight=1.0,
-    travel_weight=2.5e3,
-    tyre_weight=4e4,
-    force_weight=1e-6,
-    passive_damping=0.0,
-    **kwargs,
-):
-    r"""LQR gains of the active quarter car for the classical comfort / road-holding cost.
-
-    The linear quarter car of `quarter_car_state_space` (state
-    $y = [x, \dot z_s, z_u - z_r, \dot z_u]$, input the damper force $F$ against the
-    motion) and the cost (Hrovat 1997)
-
-    $$J = \int_0^\infty \rho_a \ddot z_s^2 + \rho_x x^2 + \rho_t (z_u - z_r)^2
-          + r F^2 \,\mathrm{d}t.$$
-
-    The body acceleration $\ddot z_s = C_a y - F/m_s$ depends on $F$, so with the outputs
-    $z = C y + D F$ and $W = \operatorname{diag}(\rho_a, \rho_x, \rho_t)$ the weights are
-    $Q = C^\top W C$, $N = C^\top W D$, $R = r + D^\top W D$ (positive even at $r = 0$).
-    The optimal force is $F = -K y$; for white-noise road velocity it minimises the
-    expected cost rate among all state feedbacks, passive dampers included
-    ($F = c\,\dot x$ is $K = [0, -c, 0, c]$).
-
-    The defaults follow Bryson's rule, each weight the inverse square of an acceptable
-    value: 1 m/s² of body acceleration, 20 mm of travel, 5 mm of tyre deflection and
-    1 kN of force. On the default `QuarterCar` they give
-    $K \approx$ [4.5e3 N/m, −2.9e3 N·s/m, 2.1e3 N/m, 8.0e2 N·s/m]: mostly skyhook
-    damping on $\dot z_s$. Under white-noise road velocity (covariance analysis) the active
-    car has 32 % less RMS body acceleration than with a passive 1500 N·s/m damper, 4 % more
-    RMS travel and 22 % more RMS tyre deflection. No seed paper gives LQR weights or gains;
-    these are illustrative, not calibrated.
-
-    **Arguments:**
-    - `car`: a `jaxmr.vehicles.QuarterCar` (its linear part).
-    - `acceleration_weight`: $\rho_a$ [s⁴/m²], ≥ 0.
-    - `travel_weight`: $\rho_x$ [1/m²], ≥ 0.
-    - `tyre_weight`: $\rho_t$ [1/m²] on the tyre deflection $z_u - z_r$, ≥ 0.
-    - `force_weight`: $r$ [1/N²], ≥ 0 (with `acceleration_weight` = 0 it must be > 0).
-    - `passive_damping`: $c_p$ [N·s/m] of a passive viscous damper in parallel with the
-      controlled force (e.g. an MR damper's zero-field viscous part), ≥ 0. It is part of
-      the plant; $F$ and its weight $r$ are then the controlled part only.
-    - further keyword arguments go to `solve_care`.
-
-    **Returns:** $K$ [N/m, N·s/m, N/m, N·s/m], shape `(4,)`, in the order of $y$, with
-    $F = -K y$; differentiable (implicitly through the Riccati solve) in the weights and in
-    the car's fields.
-
-    **Raises:** `ValueError` naming the argument for negative weights, or when no weight
-    makes $R$ positive.
-
-    ??? cite
-        D. Hrovat, "Survey of advanced suspension developments and related optimal control
-        applications", Automatica 33(10) (1997) 1781–1817 (the quarter-car LQ design with
-        the acceleration, travel and tyre-deflection cost).
-        A. E. Bryson, Y.-C. Ho, "Applied Optimal Control" (1975) (the weight choice).
-    """
-    for name, value, unit in [
-        ("acceleration_weight", acceleration_weight, "s⁴/m²"),
-        ("travel_weight", travel_weight, "1/m²"),
-        ("tyre_weight", tyre_weight, "1/m²"),
-        ("force_weight", force_weight, "1/N²"),
-    ]:
-        check_nonnegative(name, value, unit=unit)
-    a, r = concrete(acceleration_weight), concrete(force_weight)
-    if a is not None and r is not None and float(a) == 0.0 and float(r) == 0.0:
-        raise ValueError(
-            "force_weight must be positive when acceleration_weight is 0 (R = 0 otherwise); got 0"
-        )
-    sys = quarter_car_state_space(car, passive_damping=passive_damping)
-    dtype = sys.A.dtype
-    weights = (acceleration_weight, travel_weight, tyre_weight)
-    w = jnp.stack([jnp.asarray(v, dtype) for v in weights])
-    Q = sys.C.T @ (w[:, None] * sys.C)
-    N = sys.C.T @ (w[:, None] * sys.D)
-    R = jnp.asarray(force_weight, dtype).reshape(1, 1) + sys.D.T @ (w[:, None] * sys.D)
-    K, _ = lqr_gain(sys.A, sys.B, _sym(Q), R, N, **kwargs)
-    return K[0]
