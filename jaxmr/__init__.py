@@ -13,7 +13,6 @@ from . import flow as flow
 from . import fluids as fluids
 from . import hydraulics as hydraulics
 from . import hysteresis as hysteresis
-from . import lqr as lqr
 from . import magnetics as magnetics
 from . import metrics as metrics
 from . import montecarlo as montecarlo

@@ -22,6 +22,7 @@ import jax.numpy as jnp
 
 from .engines import RESULTS, AbstractEngine, RK4Scan
 from .rig import Motion, prescribed_motion, sine_motion
+from .control import as_controller
 from .vehicles import AbstractVehicle
 from .weighting import weighting_filter
 
@@ -212,6 +213,7 @@ def stable_substeps(vehicle, damper, dt, controller=None, *, velocity=1.0, safet
 
     **Raises:** `ValueError` when a parameter is traced.
     """
+    controller = as_controller(controller)
     try:
         with jax.ensure_compile_time_eval():
             return _probe(vehicle, damper, dt, controller, velocity, safety)
@@ -269,7 +271,8 @@ def simulate(
     - `vehicle`: a `jaxmr.vehicles.AbstractVehicle` (e.g. `QuarterCar`).
     - `damper`: any model of `jaxmr.dampers` or `jaxmr.hysteresis`.
     - `road`: a `jaxmr.roads.Road` (`t`, `height`, `velocity` on a uniform grid).
-    - `controller`: a `jaxmr.control` controller, or `None` for zero current.
+    - `controller`: a `jaxmr.control.Controller`, a bare demand law (wrapped as
+      `Controller(law)`, i.e. saturated at 3 A), or `None` for zero current.
     - `engine`: a `jaxmr.engines` engine. Default: `RK4Scan(substeps=stable_substeps(...))`
       (the vehicle, damper and controller must then be concrete; the road may be traced).
     - `save`: store time series on the road grid (`False` keeps only the integrals: use it
@@ -280,6 +283,7 @@ def simulate(
     **Returns:** a `SimulationResult` (check its `result` under `vmap`: a diverged member
     is reported, not raised).
     """
+    controller = as_controller(controller)
     if road.t.shape[-1] < 2:
         raise ValueError(f"road must have at least 2 samples; got {road.t.shape[-1]}")
     if engine is None:
