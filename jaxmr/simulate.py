@@ -20,9 +20,9 @@ import equinox as eqx
 import jax
 import jax.numpy as jnp
 
+from .control import as_controller
 from .engines import RESULTS, AbstractEngine, RK4Scan
 from .rig import Motion, prescribed_motion, sine_motion
-from .control import as_controller
 from .vehicles import AbstractVehicle
 from .weighting import weighting_filter
 
