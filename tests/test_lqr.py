@@ -11,10 +11,10 @@ import pytest
 import scipy.linalg as sl
 from helpers import assert_grad_matches_fd
 
-from jaxmr import control
-from jaxmr.control import ClippedOptimal, Controller, quarter_car_lqr, quarter_car_state_space
+from jaxmr import control, vehicles
+from jaxmr.control import ClippedOptimal, Controller, quarter_car_lqr
 from jaxmr.control.riccati import lqr_gain, solve_care
-from jaxmr.vehicles import Measurements, QuarterCar
+from jaxmr.vehicles import Measurements, QuarterCar, quarter_car_state_space
 
 _solve = eqx.filter_jit(solve_care)
 _qc_ss = eqx.filter_jit(quarter_car_state_space)
@@ -323,4 +323,4 @@ def test_bad_weights_raise(kwargs, name):
 def test_exported():
     assert control.riccati.solve_care is solve_care
     assert control.solve_care is solve_care and control.lqr_gain is lqr_gain
-    assert control.state_space.quarter_car_state_space is quarter_car_state_space
+    assert vehicles.linear.quarter_car_state_space is quarter_car_state_space

@@ -9,14 +9,13 @@ law as `Controller(law)`, see `as_controller`); a design changes a gain with
 - `laws`: `Constant`, `Skyhook`, `OnOffSkyhook`, `Groundhook`, `Blend` (e.g. hybrid
   skyhook–groundhook), `PositionScaled`, `PositionProportional` (seed 003 §6).
 - `clipped_optimal`: `ClippedOptimal` (the LQR force where it dissipates) and
-  `quarter_car_lqr`; `riccati`: `solve_care`, `lqr_gain`; `state_space`: the linear
-  quarter car.
+  `quarter_car_lqr` (on the linear quarter car of `jaxmr.vehicles.linear`); `riccati`:
+  `solve_care`, `lqr_gain`.
 - `neural`: `NeuralPolicy`; `impact`: `impact_gain` (seed 003 eq. 14).
 - `controller`: `Controller`, `as_controller`.
 """
 
 from . import riccati as riccati
-from . import state_space as state_space
 from .clipped_optimal import ClippedOptimal as ClippedOptimal
 from .clipped_optimal import quarter_car_lqr as quarter_car_lqr
 from .controller import Controller as Controller
@@ -33,5 +32,3 @@ from .laws import Skyhook as Skyhook
 from .neural import NeuralPolicy as NeuralPolicy
 from .riccati import lqr_gain as lqr_gain
 from .riccati import solve_care as solve_care
-from .state_space import QuarterCarStateSpace as QuarterCarStateSpace
-from .state_space import quarter_car_state_space as quarter_car_state_space

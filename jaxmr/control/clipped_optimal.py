@@ -17,9 +17,9 @@ from .._fields import FloatLike, positive, quantity
 from .._numerics import smooth_abs, smooth_step
 from .._validation import check_nonnegative, concrete
 from ..vehicles import Measurements
+from ..vehicles.linear import quarter_car_state_space
 from .laws import AbstractDemandLaw
 from .riccati import _sym, lqr_gain
-from .state_space import quarter_car_state_space
 
 if TYPE_CHECKING:
     from ..vehicles import QuarterCar

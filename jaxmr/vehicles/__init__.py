@@ -10,4 +10,6 @@ from .base import StepLimits as StepLimits
 from .engine_mount import EngineMount3DOF as EngineMount3DOF
 from .half_car import HalfCar as HalfCar
 from .impact_rig import ImpactRig as ImpactRig
+from .linear import QuarterCarStateSpace as QuarterCarStateSpace
+from .linear import quarter_car_state_space as quarter_car_state_space
 from .quarter_car import QuarterCar as QuarterCar

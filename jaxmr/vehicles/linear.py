@@ -1,19 +1,15 @@
-r"""The linear quarter car as a state space, the plant of the quarter-car LQR design
+r"""The linear quarter car as a state space: the plant of the quarter-car LQR design
 (`jaxmr.control.quarter_car_lqr`).
 """
 
 from __future__ import annotations
-
-from typing import TYPE_CHECKING
 
 import equinox as eqx
 import jax
 import jax.numpy as jnp
 
 from .._validation import check_nonnegative
-
-if TYPE_CHECKING:
-    from ..vehicles import QuarterCar
+from .quarter_car import QuarterCar
 
 __all__ = ["QuarterCarStateSpace", "quarter_car_state_space"]
 
