@@ -36,7 +36,7 @@ import optax
 from . import control, parallel, roads
 from ._numerics import softplus
 from ._validation import check_positive
-from .dampers import DisplacementSensitive
+from .dampers import DisplacementSensitive, PistonValve
 from .simulate import simulate, stable_substeps
 from .vehicles import QuarterCar
 
@@ -137,7 +137,7 @@ class DesignProblem(eqx.Module):
 
     parameters: tuple = eqx.field(static=True)
     vehicle: QuarterCar
-    base_damper: DisplacementSensitive
+    base_damper: PistonValve
     base_controller: control.Skyhook
     roads: roads.Road
     heldout_roads: roads.Road
@@ -181,10 +181,10 @@ class DesignProblem(eqx.Module):
         return jnp.asarray(out)
 
     def system(self, u):
-        """(damper, controller) of the design `u`, the damper's field tabulated."""
+        """(damper, controller) of the design `u`, the damper's field tabulated (prepared)."""
         damper, ctrl = nds_system(self.to_physical(u), self.base_damper, self.base_controller)
         n_x, n_i = self.table_size
-        return damper.tabulated(current_limit=3.0, n_travel=n_x, n_current=n_i), ctrl
+        return damper.tabulated(current_limit=3.0, n_travel=n_x, n_current=n_i).prepare(), ctrl
 
     # --- evaluation -----------------------------------------------------------------------
 

@@ -15,14 +15,18 @@ al. (1997); fields named `*_a`, `*_b` hold the two coefficients.
 | `SpencerBoucWen` | modified Bouc–Wen, states $z, y, u$ | Spencer et al. 1997 |
 | `ElastomerBoucWen` | rubber (Zener) + Bouc–Wen, states $x_2, z$ | seed 001 §4, Table 3 |
 
-Smoothing (DESIGN.md §3). $\mathrm{sgn}\,v$ is $\tanh(v/v_s)$ and $\lvert v\rvert$ inside the
+`ElastomerBoucWen` is `jaxmr.dampers.ElastomerMount` (the seed 001 engine mount), listed
+here with the other phenomenological models.
+
+Smoothing. Every regime change is smoothed so that gradients exist everywhere:
+$\mathrm{sgn}\,v$ is $\tanh(v/v_s)$ and $\lvert v\rvert$ inside the
 evolution equations is $\sqrt{v^2 + v_s^2}$ (never below $\lvert v\rvert$, so the Dahl and
 Bouc–Wen variables stay inside their bounds $\lvert w\rvert < 1$, $\lvert z\rvert^n <
 A/(\gamma+\beta)$); $v_s$ is the field `velocity_scale`. Powers $\lvert z\rvert^n$ use the
 double-`where` form, so gradients (also with respect to $n$) are finite at $z = 0$, where
-every model starts.
+every model starts (`jaxmr.dampers.bouc_wen`).
 
-Stiffness (DESIGN.md §5). The Bouc–Wen variable relaxes at the rate
+Stiffness. The Bouc–Wen variable relaxes at the rate
 $n(\gamma+\beta)\lvert v\rvert\lvert z\rvert^{n-1}$: about $10^4$ s⁻¹ for the Spencer
 parameters at 0.15 m/s, and the seed 001 rubber element at 0 A relaxes at
 $(k_1 + k_2)/c_1 \approx 2.6\cdot10^3$ s⁻¹. Explicit integrators need steps of
@@ -31,87 +35,16 @@ $\lesssim 10^{-4}$ s; `jaxmr.rig.prescribed_motion` sub-steps accordingly.
 
 from __future__ import annotations
 
-import math
-
 import jax.numpy as jnp
-import numpy as np
 
-from ._numerics import safe_divide, smooth_sign
-from ._validation import check_nonnegative, check_positive, check_range, concrete
+from ._fields import FloatLike, nonnegative, positive, quantity
+from ._numerics import smooth_sign
 from .dampers.base import AbstractDamper, no_state
+from .dampers.bouc_wen import bouc_wen_rate, check_loop_shape, smooth_speed
+from .dampers.elastomer_mount import ElastomerMount
 
-# ---------------------------------------------------------------------------------------
-# helpers
-
-
-def _abs_pow(a, n):
-    r"""$a^n$ for $a \ge 0$, with finite gradients (in $a$ and $n$) at $a = 0$."""
-    positive = a > 0
-    return jnp.where(positive, jnp.exp(n * jnp.log(jnp.where(positive, a, 1.0))), 0.0)
-
-
-def _speed(v, scale):
-    r"""$\sqrt{v^2 + s^2}$: a smooth $\lvert v\rvert$ that is never below $\lvert v\rvert$."""
-    return jnp.sqrt(v * v + scale * scale)
-
-
-def _bouc_wen_rate(z, w, gamma, beta, a, n, scale):
-    r"""$\dot z = -\gamma\lvert w\rvert z\lvert z\rvert^{n-1} - \beta w\lvert z\rvert^n + A w$."""
-    za = jnp.abs(z)
-    return (
-        -gamma * _speed(w, scale) * z * _abs_pow(za, n - 1.0) - beta * w * _abs_pow(za, n) + a * w
-    )
-
-
-def _check_shape(gamma, beta):
-    """Bounded, passive Bouc–Wen loops need gamma + beta > 0 and gamma >= |beta|."""
-    g, b = concrete(gamma), concrete(beta)
-    if g is None or b is None:
-        return
-    if not (np.all(g + b > 0) and np.all(g - b >= 0)):
-        raise ValueError(
-            f"beta must lie in (-gamma, gamma] (bounded, dissipative Bouc–Wen loop) with "
-            f"gamma = {float(g):.6g} m^-n; got beta = {float(b):.6g} m^-n"
-        )
-
-
-def _log_pchip(nodes, values, c):
-    r"""Monotone cubic Hermite interpolant of $\log p$ through `(nodes, values)` at `c`.
-
-    `nodes` has shape `(K,)`, `values` `(P, K)` (P positive quantities); returns `(P,)`.
-    Fritsch–Carlson interior slopes (weighted harmonic mean of the adjacent secants, zero
-    at a local extremum), zero slope at both end nodes, constant beyond them (`c` is
-    clipped). The result is $C^1$ in `c`, exact at the nodes, strictly positive, and has no
-    extrema between nodes other than those of the data.
-    """
-    ys = jnp.log(values)
-    hs = nodes[1:] - nodes[:-1]
-    ds = (ys[:, 1:] - ys[:, :-1]) / hs[None, :]
-    w1 = (2.0 * hs[1:] + hs[:-1])[None, :]
-    w2 = (hs[1:] + 2.0 * hs[:-1])[None, :]
-    dl, dr = ds[:, :-1], ds[:, 1:]
-    same = dl * dr > 0
-    den = safe_divide(w1, dl) + safe_divide(w2, dr)
-    inner = jnp.where(same, safe_divide(w1 + w2, jnp.where(same, den, 1.0)), 0.0)
-    zero = jnp.zeros_like(ys[:, :1])
-    ms = jnp.concatenate([zero, inner, zero], axis=1)
-    cc = jnp.clip(c, nodes[0], nodes[-1])
-    # every segment at once, then keep the one containing cc (the last one is closed)
-    lo, hi = nodes[:-1], nodes[1:]
-    s = (cc - lo) / hs
-    s2 = s * s
-    s3 = s2 * s
-    seg = (
-        (2 * s3 - 3 * s2 + 1)[None, :] * ys[:, :-1]
-        + ((s3 - 2 * s2 + s) * hs)[None, :] * ms[:, :-1]
-        + (-2 * s3 + 3 * s2)[None, :] * ys[:, 1:]
-        + ((s3 - s2) * hs)[None, :] * ms[:, 1:]
-    )
-    last = jnp.arange(hs.shape[0]) == hs.shape[0] - 1
-    inside = (cc >= lo) & ((cc < hi) | last)
-    log_p = jnp.sum(jnp.where(inside[None, :], seg, 0.0), axis=1)
-    return jnp.exp(log_p)
-
+ElastomerBoucWen = ElastomerMount
+"""The seed 001 MR fluid–elastomer mount (`jaxmr.dampers.ElastomerMount`)."""
 
 # ---------------------------------------------------------------------------------------
 # Bingham
@@ -143,20 +76,12 @@ class Bingham(AbstractDamper):
         electro-rheological vibration damper", J. Electrostatics 20 (1987) 167–184.
     """
 
-    f_c_a: float = 126.0
-    f_c_b: float = 662.0
-    c0_a: float = 1400.0
-    c0_b: float = 0.0
-    f0: float = 0.0
-    velocity_scale: float = 1e-3
-
-    def __check_init__(self):
-        check_nonnegative("f_c_a", self.f_c_a, unit="N")
-        check_nonnegative("f_c_b", self.f_c_b, unit="N/A")
-        check_nonnegative("c0_a", self.c0_a, unit="N·s/m")
-        check_nonnegative("c0_b", self.c0_b, unit="N·s/(m·A)")
-        check_range("f0", self.f0, unit="N")
-        check_positive("velocity_scale", self.velocity_scale, unit="m/s")
+    f_c_a: FloatLike = nonnegative(126.0, "N")
+    f_c_b: FloatLike = nonnegative(662.0, "N/A")
+    c0_a: FloatLike = nonnegative(1400.0, "N·s/m")
+    c0_b: FloatLike = nonnegative(0.0, "N·s/(m·A)")
+    f0: FloatLike = quantity(0.0, "N")
+    velocity_scale: FloatLike = positive(1e-3, "m/s")
 
     def force(self, x, v, current, state):
         """Force [N]; `current` [A]."""
@@ -167,6 +92,10 @@ class Bingham(AbstractDamper):
     def init_state(self):
         """No internal state: shape `(0,)`."""
         return no_state()
+
+    def prepare(self):
+        """Nothing to prepare: this model itself."""
+        return self
 
 
 # ---------------------------------------------------------------------------------------
@@ -196,34 +125,29 @@ class Dahl(AbstractDamper):
     - `velocity_scale`: $v_s$ [m/s] of the smooth $\lvert v\rvert$, $> 0$.
     """
 
-    c0_a: float = 1400.0
-    c0_b: float = 0.0
-    k0: float = 0.0
-    f_d_a: float = 126.0
-    f_d_b: float = 662.0
-    rho: float = 2000.0
-    velocity_scale: float = 1e-5
-
-    def __check_init__(self):
-        check_nonnegative("c0_a", self.c0_a, unit="N·s/m")
-        check_nonnegative("c0_b", self.c0_b, unit="N·s/(m·A)")
-        check_nonnegative("k0", self.k0, unit="N/m")
-        check_nonnegative("f_d_a", self.f_d_a, unit="N")
-        check_nonnegative("f_d_b", self.f_d_b, unit="N/A")
-        check_positive("rho", self.rho, unit="1/m")
-        check_positive("velocity_scale", self.velocity_scale, unit="m/s")
+    c0_a: FloatLike = nonnegative(1400.0, "N·s/m")
+    c0_b: FloatLike = nonnegative(0.0, "N·s/(m·A)")
+    k0: FloatLike = nonnegative(0.0, "N/m")
+    f_d_a: FloatLike = nonnegative(126.0, "N")
+    f_d_b: FloatLike = nonnegative(662.0, "N/A")
+    rho: FloatLike = positive(2000.0, "1/m")
+    velocity_scale: FloatLike = positive(1e-5, "m/s")
 
     def force(self, x, v, current, state):
         """Force [N] and $[\\dot w]$; `current` [A]."""
         w = state[0]
         c0 = self.c0_a + self.c0_b * current
         fd = self.f_d_a + self.f_d_b * current
-        dw = self.rho * (v - _speed(v, self.velocity_scale) * w)
+        dw = self.rho * (v - smooth_speed(v, self.velocity_scale) * w)
         return c0 * v + self.k0 * x + fd * w, jnp.stack([dw])
 
     def init_state(self):
         """$[w] = [0]$."""
         return jnp.zeros((1,))
+
+    def prepare(self):
+        """Nothing to prepare: this model itself."""
+        return self
 
 
 # ---------------------------------------------------------------------------------------
@@ -256,42 +180,36 @@ class BoucWen(AbstractDamper):
     - `velocity_scale`: $v_s$ [m/s] of the smooth $\lvert v\rvert$, $> 0$.
     """
 
-    c0_a: float = 1400.0
-    c0_b: float = 0.0
-    k0: float = 0.0
-    x0: float = 0.0
-    alpha_a: float = 1.26e5
-    alpha_b: float = 6.62e5
-    gamma: float = 5e5
-    beta: float = 5e5
-    A: float = 1.0
-    n: float = 2.0
-    velocity_scale: float = 1e-5
+    c0_a: FloatLike = nonnegative(1400.0, "N·s/m")
+    c0_b: FloatLike = nonnegative(0.0, "N·s/(m·A)")
+    k0: FloatLike = nonnegative(0.0, "N/m")
+    x0: FloatLike = quantity(0.0, "m")
+    alpha_a: FloatLike = nonnegative(1.26e5, "N/m")
+    alpha_b: FloatLike = nonnegative(6.62e5, "N/(m·A)")
+    gamma: FloatLike = nonnegative(5e5, "m^-n")
+    beta: FloatLike = quantity(5e5, "m^-n")
+    A: FloatLike = nonnegative(1.0)
+    n: FloatLike = quantity(2.0, low=1.0)
+    velocity_scale: FloatLike = positive(1e-5, "m/s")
 
     def __check_init__(self):
-        check_nonnegative("c0_a", self.c0_a, unit="N·s/m")
-        check_nonnegative("c0_b", self.c0_b, unit="N·s/(m·A)")
-        check_nonnegative("k0", self.k0, unit="N/m")
-        check_range("x0", self.x0, unit="m")
-        check_nonnegative("alpha_a", self.alpha_a, unit="N/m")
-        check_nonnegative("alpha_b", self.alpha_b, unit="N/(m·A)")
-        check_nonnegative("gamma", self.gamma, unit="m^-n")
-        _check_shape(self.gamma, self.beta)
-        check_nonnegative("A", self.A)
-        check_range("n", self.n, 1.0, math.inf, high_open=True)
-        check_positive("velocity_scale", self.velocity_scale, unit="m/s")
+        check_loop_shape(self.gamma, self.beta)
 
     def force(self, x, v, current, state):
         """Force [N] and $[\\dot z]$; `current` [A]."""
         z = state[0]
         c0 = self.c0_a + self.c0_b * current
         alpha = self.alpha_a + self.alpha_b * current
-        dz = _bouc_wen_rate(z, v, self.gamma, self.beta, self.A, self.n, self.velocity_scale)
+        dz = bouc_wen_rate(z, v, self.gamma, self.beta, self.A, self.n, self.velocity_scale)
         return c0 * v + self.k0 * (x - self.x0) + alpha * z, jnp.stack([dz])
 
     def init_state(self):
         """$[z] = [0]$."""
         return jnp.zeros((1,))
+
+    def prepare(self):
+        """Nothing to prepare: this model itself."""
+        return self
 
 
 # ---------------------------------------------------------------------------------------
@@ -377,38 +295,24 @@ class SpencerBoucWen(AbstractDamper):
         for magnetorheological dampers", J. Eng. Mech. 123(3) (1997) 230–238, Table 1.
     """
 
-    c0_a: float = 2100.0
-    c0_b: float = 350.0
-    k0: float = 4690.0
-    c1_a: float = 28300.0
-    c1_b: float = 295.0
-    k1: float = 500.0
-    x0: float = 0.143
-    alpha_a: float = 14000.0
-    alpha_b: float = 69500.0
-    gamma: float = 3.63e6
-    beta: float = 3.63e6
-    A: float = 301.0
-    n: float = 2.0
-    eta: float = 190.0
-    velocity_scale: float = 1e-5
+    c0_a: FloatLike = nonnegative(2100.0, "N·s/m")
+    c0_b: FloatLike = nonnegative(350.0, "N·s/(m·V)")
+    k0: FloatLike = nonnegative(4690.0, "N/m")
+    c1_a: FloatLike = positive(28300.0, "N·s/m")
+    c1_b: FloatLike = nonnegative(295.0, "N·s/(m·V)")
+    k1: FloatLike = nonnegative(500.0, "N/m")
+    x0: FloatLike = quantity(0.143, "m")
+    alpha_a: FloatLike = nonnegative(14000.0, "N/m")
+    alpha_b: FloatLike = nonnegative(69500.0, "N/(m·V)")
+    gamma: FloatLike = nonnegative(3.63e6, "m^-n")
+    beta: FloatLike = quantity(3.63e6, "m^-n")
+    A: FloatLike = nonnegative(301.0)
+    n: FloatLike = quantity(2.0, low=1.0)
+    eta: FloatLike = positive(190.0, "1/s")
+    velocity_scale: FloatLike = positive(1e-5, "m/s")
 
     def __check_init__(self):
-        check_nonnegative("c0_a", self.c0_a, unit="N·s/m")
-        check_nonnegative("c0_b", self.c0_b, unit="N·s/(m·V)")
-        check_nonnegative("k0", self.k0, unit="N/m")
-        check_positive("c1_a", self.c1_a, unit="N·s/m")
-        check_nonnegative("c1_b", self.c1_b, unit="N·s/(m·V)")
-        check_nonnegative("k1", self.k1, unit="N/m")
-        check_range("x0", self.x0, unit="m")
-        check_nonnegative("alpha_a", self.alpha_a, unit="N/m")
-        check_nonnegative("alpha_b", self.alpha_b, unit="N/(m·V)")
-        check_nonnegative("gamma", self.gamma, unit="m^-n")
-        _check_shape(self.gamma, self.beta)
-        check_nonnegative("A", self.A)
-        check_range("n", self.n, 1.0, math.inf, high_open=True)
-        check_positive("eta", self.eta, unit="1/s")
-        check_positive("velocity_scale", self.velocity_scale, unit="m/s")
+        check_loop_shape(self.gamma, self.beta)
 
     @classmethod
     def spencer1997(cls) -> SpencerBoucWen:
@@ -422,7 +326,7 @@ class SpencerBoucWen(AbstractDamper):
         c1 = self.c1_a + self.c1_b * u
         alpha = self.alpha_a + self.alpha_b * u
         dy = (alpha * z + c0 * v + self.k0 * (x - y)) / (c0 + c1)
-        dz = _bouc_wen_rate(z, v - dy, self.gamma, self.beta, self.A, self.n, self.velocity_scale)
+        dz = bouc_wen_rate(z, v - dy, self.gamma, self.beta, self.A, self.n, self.velocity_scale)
         du = -self.eta * (u - current)
         return c1 * dy + self.k1 * (x - self.x0), jnp.stack([dz, dy, du])
 
@@ -430,112 +334,6 @@ class SpencerBoucWen(AbstractDamper):
         """$[z, y, u] = [0, 0, 0]$."""
         return jnp.zeros((3,))
 
-
-# ---------------------------------------------------------------------------------------
-# Seed 001: MR fluid–elastomer mount
-
-_SEED001_CURRENTS = (0.0, 0.4, 0.8, 1.2, 1.6)
-
-
-class ElastomerBoucWen(AbstractDamper):
-    r"""MR fluid–elastomer engine mount: rubber Zener element + Bouc–Wen (seed 001 §4).
-
-    Seed 001 eqs. 16–23 (minus signs and bars lost in conversion, re-derived here). The
-    rubber is a spring $k_1$ in series with a Kelvin element ($c_1$ parallel to $k_2$), with
-    internal displacement $x_2$; the MR fluid is a Bouc–Wen element with $n = 2$, $\beta = 0$
-    and a dashpot $c_2$ (the paper drops the accumulator stiffness):
-
-    $$k_1 = K_{u1} + K_{u2}\,x,\qquad k_2 = c_k k_1,\qquad
-    \dot x_2 = \frac{k_1 (x - x_2) - k_2 x_2}{c_1},$$
-    $$\dot z = -\gamma\lvert v\rvert z\lvert z\rvert + A v,\qquad
-    F = k_1 (x - x_2) + c_2 v + \alpha z.$$
-
-    State: $[x_2, z]$ [m], zero at rest. $z$ saturates at $\sqrt{A/\gamma} \approx 2.3$ mm
-    (Table 3 at 0 A), the size of the 2–4 mm test amplitudes. Table 3 prints $K_{u2}$ in
-    N/m, but $K_{u2}x$ must be a stiffness: it is taken in N/m² with $x$ in metres (it then
-    changes $k_1$ by under 0.3 % at 2 mm, consistent with the measured in-phase stiffness).
-    $k_1 > 0$ requires $\lvert x\rvert < K_{u1}/K_{u2} \approx 0.75$ m.
-
-    **Current laws.** Each of the eight parameters is given at Table 3's five currents
-    (0, 0.4, 0.8, 1.2, 1.6 A; the field defaults, exponents read as printed, with
-    $c_k(1.2\,\mathrm{A}) = 1.062\cdot10^{-3}$ and $c_k(1.6\,\mathrm{A}) =
-    2.412\cdot10^{-2}$ — the only readings consistent with the paper's own fit) and
-    interpolated by a monotone cubic Hermite (Fritsch–Carlson) interpolant of $\log p$ in
-    current, with zero slope at 0 and 1.6 A and constant beyond (the fluid saturates at
-    1.6 A, §3). It is exact at the five currents (zero residual), $C^1$, strictly positive
-    and adds no extrema between them. The cubic polynomials printed after Table 3 lost
-    their minus signs; refitting cubics to Table 3 by least squares recovers their
-    magnitudes with signs, e.g. $c_1 = (-1.693 I^3 + 55.19 I^2 - 17.20 I + 0.428)\cdot10^5$,
-    $c_k = -2.289 I^3 + 16.10 I^2 - 33.48 I + 21.60$,
-    $K_{u2} = (-1.169 I^3 + 2.335 I^2 - 0.722 I + 0.021)\cdot10^7$
-    ($K_{u1}$'s printed coefficients are 10× too large: the refit is
-    $(0.1003 I^3 - 0.2795 I^2 + 0.0649 I + 4.0387)\cdot10^6$). Those cubics miss Table 3
-    by up to 19 % ($c_1$ at 0 A), 37 % ($K_{u2}$), 53 % ($c_2$), 16 % ($\alpha$) and by
-    orders of magnitude for $c_k$ above 1 A, and they turn negative inside 0–1.6 A
-    ($c_1 < 0$ for 0.027–0.29 A makes $\dot x_2$ singular; $c_k < 0$ for 1.40–1.6 A;
-    $K_{u2} < 0$ for 0.032–0.34 A), so they are not used.
-
-    **Caveat.** Table 3 does not reproduce the paper's measured trend with current: at
-    1 Hz, 2 mm this model gives in-phase stiffness 4.46 / 3.97 MN/m and equivalent
-    damping 157 / 99 kN·s/m at 0 / 1.6 A, against 5.07 / 6.12 MN/m and 136 / 247 kN·s/m
-    measured (§3); its loop energy peaks at 0.8 A. The model is therefore dissipative but
-    not monotone in current.
-
-    **Arguments** (each a tuple, or a 1-D array, of values at `currents`):
-    - `currents` [A]: strictly increasing interpolation nodes.
-    - `ku1` [N/m], `ku2` [N/m²], `ck` [-], `c1` [N·s/m], `c2` [N·s/m], `alpha` [N/m],
-      `gamma` [m⁻²], `A` [-]: all $> 0$.
-    - `velocity_scale`: $v_s$ [m/s] of the smooth $\lvert v\rvert$, $> 0$.
-    """
-
-    currents: tuple = _SEED001_CURRENTS
-    ku1: tuple = (4.037e6, 4.033e6, 3.953e6, 3.894e6, 3.836e6)
-    ku2: tuple = (1.613e5, 4.860e5, 3.123e6, 5.155e6, 5.248e5)
-    ck: tuple = (2.176e1, 9.990, 4.911, 1.062e-3, 2.412e-2)
-    c1: tuple = (3.605e4, 2.540e5, 2.072e6, 5.661e6, 1.072e7)
-    c2: tuple = (1.411e4, 1.269e5, 6.269e4, 1.437e4, 4.214e4)
-    alpha: tuple = (7.634e5, 1.458e6, 1.692e6, 9.116e5, 1.415e5)
-    gamma: tuple = (9.840e5, 7.032e5, 4.931e5, 3.181e5, 4.910e5)
-    A: tuple = (5.260, 3.065, 3.237, 4.359, 3.066)
-    velocity_scale: float = 1e-5
-
-    _NAMES = ("ku1", "ku2", "ck", "c1", "c2", "alpha", "gamma", "A")
-    _UNITS = ("N/m", "N/m^2", "", "N·s/m", "N·s/m", "N/m", "m^-2", "")
-
-    def __check_init__(self):
-        if len(self.currents) < 2:
-            raise ValueError(f"currents needs at least 2 nodes; got {len(self.currents)}")
-        nodes = concrete(self.currents)
-        if nodes is not None and not np.all(np.diff(nodes) > 0):
-            raise ValueError(f"currents must be strictly increasing [A]; got {nodes}")
-        for name, unit in zip(self._NAMES, self._UNITS, strict=True):
-            vals = getattr(self, name)
-            if len(vals) != len(self.currents):
-                raise ValueError(
-                    f"{name} needs one value per current ({len(self.currents)}); got {len(vals)}"
-                )
-            for j, val in enumerate(vals):
-                check_positive(f"{name}[{j}]", val, unit=unit)
-        check_positive("velocity_scale", self.velocity_scale, unit="m/s")
-
-    def parameters(self, current) -> dict:
-        """The eight parameters (SI, see the class docstring) at `current` [A]."""
-        nodes = jnp.asarray(self.currents)
-        table = jnp.stack([jnp.asarray(getattr(self, n)) for n in self._NAMES])
-        values = _log_pchip(nodes, table, current)
-        return {n: values[k] for k, n in enumerate(self._NAMES)}
-
-    def force(self, x, v, current, state):
-        """Force [N] and $[\\dot x_2, \\dot z]$; `current` [A]."""
-        p = self.parameters(current)
-        x2, z = state[0], state[1]
-        k1 = p["ku1"] + p["ku2"] * x
-        k2 = p["ck"] * k1
-        spring = k1 * (x - x2)
-        dx2 = (spring - k2 * x2) / p["c1"]
-        dz = _bouc_wen_rate(z, v, p["gamma"], 0.0, p["A"], 2.0, self.velocity_scale)
-        return spring + p["c2"] * v + p["alpha"] * z, jnp.stack([dx2, dz])
-
-    def init_state(self):
-        """$[x_2, z] = [0, 0]$."""
-        return jnp.zeros((2,))
+    def prepare(self):
+        """Nothing to prepare: this model itself."""
+        return self

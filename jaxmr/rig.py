@@ -229,6 +229,7 @@ def prescribed_motion(
     **Raises:** `ValueError` for mismatched shapes, fewer than 2 samples, or a traced `t`
     without `substeps`.
     """
+    damper = damper.prepare()
     if substeps is None:
         substeps = _auto_substeps(t, max_step)
     substeps = int(substeps)

@@ -257,6 +257,7 @@ def stable_substeps(vehicle, damper, dt, controller=None, *, velocity=1.0, safet
     """
     from .rig import prescribed_motion
 
+    damper = damper.prepare()
     i_max = 3.0 if controller is None else float(controller.max_current)
     motion = probe_motion(vehicle, velocity)
 
@@ -327,6 +328,7 @@ def simulate(
 
     **Returns:** a `SimulationResult`.
     """
+    damper = damper.prepare()
     if engine not in ("rk4", "diffrax"):
         raise ValueError(f"engine must be 'rk4' or 'diffrax'; got {engine!r}")
     if engine == "rk4" and substeps is None:

@@ -352,7 +352,7 @@ def test_field_law_is_linear_then_saturates():
 
 @pytest.mark.parametrize("damper", [TWIN, ABSORBER], ids=["TwinTubeBypass", "BypassAbsorber"])
 def test_gradients_finite_at_rest(damper):
-    """No NaN gradients at v = 0, x = 0, i = 0 (DESIGN.md §3), w.r.t. inputs and fields."""
+    """No NaN gradients at v = 0, x = 0, i = 0, w.r.t. inputs and fields."""
     f = lambda m, v, i: m.force(0.0, v, i, m.init_state())[0]
     dv, di = jax.grad(lambda v, i: f(damper, v, i), argnums=(0, 1))(0.0, 0.0)
     arrays = jax.tree.map(lambda a: jnp.asarray(a) if type(a) is float else a, damper)

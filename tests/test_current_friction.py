@@ -92,7 +92,8 @@ def test_friction_is_stribeck_law_and_dissipative():
     assert np.all(np.asarray(fr(vv) * vv) >= 0)
     fc = SealFriction(coulomb=40.0, static=60.0)
     assert float(fc(2.0)) == pytest.approx(40.0, rel=1e-6)
-    assert float(jax.grad(fr)(0.0)) == pytest.approx(float(fr.max_slope), rel=1e-9)
+    # slope at rest: k_f + max(F_tm, F_c)/v_s (the steepest point of the law)
+    assert float(jax.grad(fr)(0.0)) == pytest.approx(100.0 + 60.0 / 1e-3, rel=1e-9)
     assert_grad_matches_fd(fr, 0.03, rtol=1e-6)
     with pytest.raises(ValueError, match="velocity_scale"):
         SealFriction(velocity_scale=0.0)

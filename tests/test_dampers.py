@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 import jaxmr as mr
+from jaxmr.dampers import CurrentDynamics, FieldTable, PistonValve, TabulatedField
 from jaxmr.dampers.gap_profile import ConeProfile, KnotProfile, UniformGap
 from jaxmr.fluids import MRFluid, PolynomialYield
 
@@ -178,8 +179,10 @@ def test_vmap_over_designs_and_currents():
 
 
 def test_driver_makes_the_damper_stateful():
-    d = eqx.tree_at(lambda m: m.driver, NDS, mr.dampers.current.CurrentDynamics(),
-                    is_leaf=lambda n: n is None)  # fmt: skip
+    d = eqx.tree_at(lambda m: m.driver, NDS, CurrentDynamics(), is_leaf=lambda n: n is None)
+    with pytest.raises(ValueError, match="prepare"):  # coil R and L not resolved yet
+        d.force(0.0, 0.1, 2.0, d.init_state())
+    d = d.prepare()
     s0 = d.init_state()
     assert s0.shape == (4,)
     f, ds = d.force(0.0, 0.1, 2.0, s0)
@@ -188,6 +191,8 @@ def test_driver_makes_the_damper_stateful():
     assert float(ds[0]) > 0
     dyn = d.current_dynamics()
     assert float(dyn.resistance) == pytest.approx(float(NDS.coil.resistance))
+    inductance = NDS.coil.inductance(NDS.circuit(0.0).reluctance())  # at the bore centre
+    assert float(dyn.inductance) == pytest.approx(float(inductance))
 
 
 @pytest.mark.parametrize(
@@ -202,6 +207,8 @@ def test_driver_makes_the_damper_stateful():
         (lambda: mr.dampers.DisplacementSensitive(core_radius=0.025), "core_radius"),
         (lambda: mr.dampers.FlowMode(pole_length=-1e-3), "pole_length"),
         (lambda: UniformGap(0.0), "clearance"),
+        (lambda: TabulatedField(n_travel=1), "n_travel"),
+        (lambda: NDS.tabulated(current_limit=0.0), "current_limit"),
     ],
 )
 def test_bad_geometry_raises(make, name):
@@ -210,7 +217,7 @@ def test_bad_geometry_raises(make, name):
 
 
 def test_tabulated_field_matches_the_circuit_solve():
-    tab = NDS.tabulated()
+    tab = NDS.tabulated().prepare()
     xs = jnp.linspace(-0.07, 0.07, 15)
     cs = jnp.linspace(0.0, 3.0, 11) + 0.07  # off the grid points
     exact = field_force(NDS, xs[:, None], 0.3, cs[None, :])
@@ -220,3 +227,38 @@ def test_tabulated_field_matches_the_circuit_solve():
     on_grid = field_force(tab, 0.0, 0.3, jnp.array([0.0, 1.0, 2.0, 3.0]))
     np.testing.assert_allclose(on_grid, field_force(NDS, 0.0, 0.3, jnp.array([0.0, 1.0, 2.0,
                                3.0])), rtol=1e-9)  # fmt: skip
+
+
+def test_reference_designs_are_piston_valves_with_overrides():
+    for d in ALL:
+        assert isinstance(d, PistonValve) and d.prepare() is d  # nothing to prepare
+    mm = mr.dampers.MixedMode(velocity_smoothing=0.01, slices_per_pole=2)
+    assert float(mm.velocity_smoothing) == 0.01 and mm.slices_per_pole == 2
+    assert isinstance(mm.gap_profile, UniformGap)
+    assert float(mm.gap_profile.clearance) == float(NDS.gap_profile.cylinder_gap)
+
+
+def test_prepare_builds_the_table_from_the_current_geometry():
+    grid = NDS.tabulated(n_travel=9, n_current=6)
+    assert isinstance(grid.field, TabulatedField)
+    with pytest.raises(ValueError, match="prepare"):  # an unbuilt table refuses to evaluate
+        grid.field_force(0.0, 0.3, 0.6)
+    # an edit after `tabulated` is followed: the table is solved when the valve is prepared
+    wider = eqx.tree_at(lambda m: m.gap_profile.cylinder_gap, grid, 2.2e-3)
+    tab = wider.prepare()
+    assert isinstance(tab.field, FieldTable) and tab.field.values.shape == (9, 6, 2, 4)
+    assert tab.prepare() is tab
+    exact = eqx.tree_at(lambda m: m.gap_profile.cylinder_gap, NDS, 2.2e-3)
+    # x = 0 and 0.6 A are grid points: there the table is the solve
+    np.testing.assert_allclose(field_force(tab, 0.0, 0.3, 0.6), field_force(exact, 0.0, 0.3, 0.6),
+                               rtol=1e-9)  # fmt: skip
+    assert float(field_force(tab, 0.0, 0.3, 0.6)) < float(field_force(NDS, 0.0, 0.3, 0.6))
+
+
+def test_flow_mode_reference_values():
+    # Seed 004's optimum (not calibrated to its numbers, module docstring of flow_mode):
+    # at the stroke centre and 0.5 m/s, with seal friction, 97 N at 0 A, 944 N at 1 A and
+    # 1001 N at 2 A, against the 826–2150 N the seed designs for.
+    fm = mr.dampers.FlowMode()
+    f = np.asarray(field_force(fm, 0.0, 0.5, jnp.array([0.0, 1.0, 2.0]))) + float(fm.friction(0.5))
+    np.testing.assert_allclose(f, [97.2, 943.6, 1000.8], rtol=1e-3)

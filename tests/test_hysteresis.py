@@ -255,14 +255,14 @@ def test_bouc_wen_saturation_and_defaults():
 def test_mount_current_law():
     model = hy.ElastomerBoucWen()
     names = model._NAMES
-    params = jax.jit(model.parameters)
+    params = jax.jit(lambda c: model.parameters(c))
     # exact at Table 3's five currents
     for j, c in enumerate(model.currents):
         p = params(c)
         for n in names:
             assert float(p[n]) == pytest.approx(getattr(model, n)[j], rel=1e-12), (n, c)
     grid = jnp.linspace(-0.2, 1.8, 401)
-    vals = jax.jit(jax.vmap(model.parameters))(grid)
+    vals = jax.jit(jax.vmap(lambda c: model.parameters(c)))(grid)
     g = np.asarray(grid)
     for n in names:
         y = np.asarray(vals[n])
@@ -339,7 +339,7 @@ _BAD = [
     (hy.SpencerBoucWen, {"k1": -500.0}, "k1"),
     (hy.SpencerBoucWen, {"eta": -1.0}, "eta"),
     (hy.SpencerBoucWen, {"gamma": -1.0}, "gamma"),
-    (hy.ElastomerBoucWen, {"c1": (3.6e4, -1.0, 2e6, 5e6, 1e7)}, r"c1\[1\]"),
+    (hy.ElastomerBoucWen, {"c1": (3.6e4, -1.0, 2e6, 5e6, 1e7)}, "c1 must lie in"),
     (hy.ElastomerBoucWen, {"currents": (0.0, 0.4, 0.4, 1.2, 1.6)}, "currents"),
     (hy.ElastomerBoucWen, {"alpha": (1.0, 2.0)}, "alpha"),
 ]

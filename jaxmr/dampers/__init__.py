@@ -1,6 +1,19 @@
-"""Damper architectures (DESIGN.md §4), one file each, sharing `AbstractDamper`."""
+"""Damper architectures, one file each, sharing `AbstractDamper` (`jaxmr.dampers.base`).
 
+- `PistonValve` (`piston`, its field models in `field`): the annular MR piston valve, with
+  the reference designs `DisplacementSensitive` (the NDS-MRD of seed 000), `MixedMode` and
+  `FlowMode` (seed 004) as named constructors; its gap profiles in `gap_profile`.
+- `TwinTubeBypass` (seed 002) and `BypassAbsorber` (seed 003): bypass-valve MR dampers.
+- `ElastomerMount` (seed 001): the MR fluid–elastomer engine mount (Bouc–Wen law in
+  `bouc_wen`).
+- `Linear`: the passive reference.
+- `CurrentDynamics` (`current`, seed 003 eq. 7) and `SealFriction` (`friction`, seed 003
+  eq. 9): the driver lags and seal friction every MR damper shares.
+"""
+
+from . import bouc_wen as bouc_wen
 from . import current as current
+from . import field as field
 from . import friction as friction
 from . import gap_profile as gap_profile
 from .base import AbstractDamper as AbstractDamper
@@ -9,11 +22,17 @@ from .bypass_absorber import BypassAbsorber as BypassAbsorber
 from .current import CurrentDynamics as CurrentDynamics
 from .displacement_sensitive import DisplacementSensitive as DisplacementSensitive
 from .elastomer_mount import ElastomerMount as ElastomerMount
+from .field import AbstractFieldModel as AbstractFieldModel
+from .field import CircuitField as CircuitField
+from .field import FieldTable as FieldTable
+from .field import TabulatedField as TabulatedField
 from .flow_mode import FlowMode as FlowMode
 from .friction import SealFriction as SealFriction
+from .gap_profile import AbstractGapProfile as AbstractGapProfile
 from .gap_profile import ConeProfile as ConeProfile
 from .gap_profile import KnotProfile as KnotProfile
 from .gap_profile import UniformGap as UniformGap
 from .linear import Linear as Linear
 from .mixed_mode import MixedMode as MixedMode
+from .piston import PistonValve as PistonValve
 from .twin_tube import TwinTubeBypass as TwinTubeBypass

@@ -1,6 +1,7 @@
 r"""The one interface every damper and hysteresis model shares.
 
-A damper is an `equinox.Module` with
+A damper is an `equinox.Module` (an `AbstractModel`: its numeric fields are arrays, checked
+when it is built) with
 
 - `force(x, v, current, state) -> (F, state_derivative)`: the force $F$ [N] it exerts
   against the motion at relative displacement `x` [m] (extension positive,
@@ -9,20 +10,29 @@ A damper is an `equinox.Module` with
   it returns the force and $\mathrm{d}\,\mathrm{state}/\mathrm{d}t$.
 - `init_state() -> state`: the state at rest, a 1-D array of shape `(n,)` (`n = 0` for a
   stateless model).
+- `prepare() -> damper`: this damper ready for many evaluations. A piston valve with a
+  tabulated field solves its field table here from its current geometry, and one with a
+  driver resolves its coil's resistance and inductance; every other model returns itself.
+  `jaxmr.simulate` and `jaxmr.rig.prescribed_motion` prepare the damper once per run,
+  inside the traced computation, so a table always follows the geometry and gradients
+  flow through its construction.
 
-Sign convention (DESIGN.md §3): a dissipative element has $F v \ge 0$; the vehicle
-applies $-F$ to the sprung mass and $+F$ to the unsprung mass.
+Sign convention: a dissipative element has $F v \ge 0$; the vehicle applies $-F$ to the
+sprung mass and $+F$ to the unsprung mass.
 """
 
 import abc
 
-import equinox as eqx
 import jax.numpy as jnp
 from equinox import AbstractVar
 from jaxtyping import Array, Float
 
+from .._fields import AbstractModel
+from .current import CurrentDynamics
+from .friction import SealFriction
 
-class AbstractDamper(eqx.Module):
+
+class AbstractDamper(AbstractModel):
     """Base of every damper and hysteresis model (see the module docstring)."""
 
     @abc.abstractmethod
@@ -35,6 +45,10 @@ class AbstractDamper(eqx.Module):
     def init_state(self) -> Float[Array, " n"]:
         """The internal state at rest, shape `(n,)`."""
 
+    @abc.abstractmethod
+    def prepare(self) -> "AbstractDamper":
+        """This damper ready for many evaluations (module docstring)."""
+
 
 def no_state() -> Float[Array, " 0"]:
     """The empty state of a stateless model."""
@@ -45,25 +59,29 @@ class AbstractMRDamper(AbstractDamper):
     r"""Base of the MR dampers: field force + seal friction + shared current dynamics.
 
     A subclass provides `field_force(x, v, current)`, the quasi-static force [N] of its
-    fluid passages at the effective (field-setting) current [A], `current_dynamics()`
-    (a `jaxmr.dampers.current.CurrentDynamics`, or `None`) and the field `friction`
-    (`SealFriction`). This base supplies the interface: without current dynamics the
-    `current` argument of `force` is the coil current itself and the damper is stateless;
-    with them, `current` is the command and the state is the driver's, so the field
-    follows the command with the coil, fluid and chain lags of seed 003 eq. 7.
+    fluid passages at the effective (field-setting) current [A]; `current_dynamics()`, the
+    `CurrentDynamics` between command and field (its `driver` completed with the damper's
+    own coil data), or `None`; and the fields `driver` (`CurrentDynamics` or `None`) and
+    `friction` (`SealFriction`). Without a driver the `current` argument of `force` is the
+    coil current itself and the damper is stateless; with one, `current` is the command
+    and the state is the driver's, so the field follows the command with the coil, fluid
+    and chain lags of seed 003 eq. 7.
     """
 
-    friction: AbstractVar[object]
+    driver: AbstractVar[CurrentDynamics | None]
+    friction: AbstractVar[SealFriction]
 
     @abc.abstractmethod
     def field_force(self, x, v, current):
         """Force [N] of the fluid passages at effective current `current` [A]."""
 
     @abc.abstractmethod
-    def current_dynamics(self):
+    def current_dynamics(self) -> CurrentDynamics | None:
         """The `CurrentDynamics` between command and field, or `None`."""
 
     def force(self, x, v, current, state):
+        """Field force plus seal friction [N] at `x` [m], `v` [m/s] and `current` [A]
+        (the command when the damper has a driver), and the driver's state derivative."""
         dynamics = self.current_dynamics()
         if dynamics is None:
             effective, dstate = current, state
@@ -73,5 +91,5 @@ class AbstractMRDamper(AbstractDamper):
         return self.field_force(x, v, effective) + self.friction(v), dstate
 
     def init_state(self):
-        dynamics = self.current_dynamics()
-        return no_state() if dynamics is None else dynamics.init_state()
+        """The driver's state at rest, shape `(4,)`, or `(0,)` without a driver."""
+        return no_state() if self.driver is None else self.driver.init_state()

@@ -43,7 +43,7 @@ the viscous force $F_\mu = 12\mu A_p^2 l v/(h^3 w)$ is 847 N at 1 m/s with the s
 $\tau_{MR}(i)$ as a saturating catalogue curve and fits $F_\tau = k_\tau\sqrt i$
 (eq. 12: $k_\tau$ = 500 N/√A at h = 0.5 mm, 1000 N/√A at h = 0.25 mm, 0–1.2 A). The gap
 field is therefore a calibrated law $B(i)$
-(`jaxmr.dampers.twin_tube.SaturatingFieldLaw`, linear below the iron's saturation at
+(`jaxmr.magnetics.SaturatingFieldLaw`, linear below the iron's saturation at
 2 T) with the seed 003 fluid ($\tau_y = 50\,\mathrm{kPa}\tanh(B/0.5\,\mathrm{T})$,
 `SEED003_FLUID`); its gain κ = 0.552 T/A was fitted by least squares to
 $k_\tau\sqrt i$ = 500 √i N at 0.1–1.2 A, h = 0.5 mm and 0.09 m/s (the speed of Fig. 14).
@@ -82,11 +82,13 @@ import math
 import jax.numpy as jnp
 
 from .. import flow
+from .._fields import FloatLike, check_fields, nonnegative, positive
 from .._numerics import softplus
-from .._validation import check_less, check_nonnegative, check_positive, check_range, concrete
-from ..fluids import SEED003_FLUID
+from .._validation import check_less, check_range, concrete
+from ..fluids import SEED003_FLUID, MRFluid
 from ..magnetics import SaturatingFieldLaw
 from .base import AbstractMRDamper
+from .current import CurrentDynamics
 from .friction import SealFriction
 
 SEED003_FIELD = SaturatingFieldLaw(gain=0.552, saturation=2.0)
@@ -112,37 +114,29 @@ class BypassAbsorber(AbstractMRDamper):
     - `friction`: `SealFriction` (seed 003 eq. 9).
     """
 
-    fluid: object = SEED003_FLUID
-    field_law: object = SEED003_FIELD
-    piston_diameter: float = 0.025
-    rod_diameter: float = 0.018
-    gap: float = 0.5e-3
-    valve_mean_radius: float = 0.094 / (2.0 * math.pi)
-    gap_length: float = 0.036
-    active_length: float = 0.012
-    stroke: float = 0.070
-    stop_stiffness: float = 1e8
-    stop_smoothing: float = 1e-5
-    velocity_smoothing: float = 1e-3
-    driver: object = None
-    friction: object = SealFriction(coulomb=180.0, static=250.0, stribeck_decay=10.0)
+    fluid: MRFluid = SEED003_FLUID
+    field_law: SaturatingFieldLaw = SEED003_FIELD
+    piston_diameter: FloatLike = positive(0.025, "m")
+    rod_diameter: FloatLike = nonnegative(0.018, "m")
+    gap: FloatLike = positive(0.5e-3, "m")
+    valve_mean_radius: FloatLike = positive(0.094 / (2.0 * math.pi), "m")
+    gap_length: FloatLike = positive(0.036, "m")
+    active_length: FloatLike = nonnegative(0.012, "m")
+    stroke: FloatLike = positive(0.070, "m")
+    stop_stiffness: FloatLike = nonnegative(1e8, "N/m")
+    stop_smoothing: FloatLike = positive(1e-5, "m")
+    velocity_smoothing: FloatLike = positive(1e-3, "m/s")
+    driver: CurrentDynamics | None = None
+    friction: SealFriction = SealFriction(coulomb=180.0, static=250.0, stribeck_decay=10.0)
 
     def __check_init__(self):
-        check_positive("piston_diameter", self.piston_diameter, unit="m")
-        check_nonnegative("rod_diameter", self.rod_diameter, unit="m")
+        check_fields(self)  # the cross-field checks below need valid numbers
         check_less("rod_diameter", self.rod_diameter, "piston_diameter", self.piston_diameter,
                    unit="m")  # fmt: skip
-        check_positive("gap", self.gap, unit="m")
-        check_positive("valve_mean_radius", self.valve_mean_radius, unit="m")
         check_less("gap", self.gap, "valve_mean_radius", self.valve_mean_radius, unit="m")
-        check_positive("gap_length", self.gap_length, unit="m")
         length = concrete(self.gap_length)
-        high = math.inf if length is None or length.ndim else float(length)
-        check_range("active_length", self.active_length, 0.0, high, unit="m")
-        check_positive("stroke", self.stroke, unit="m")
-        check_nonnegative("stop_stiffness", self.stop_stiffness, unit="N/m")
-        check_positive("stop_smoothing", self.stop_smoothing, unit="m")
-        check_positive("velocity_smoothing", self.velocity_smoothing, unit="m/s")
+        if length is not None and length.ndim == 0:
+            check_range("active_length", self.active_length, 0.0, float(length), unit="m")
 
     @property
     def piston_area(self):
@@ -190,3 +184,7 @@ class BypassAbsorber(AbstractMRDamper):
     def current_dynamics(self):
         """`driver` (seed 003 eq. 7: coil L/R, fluid lag, chain delay), or `None`."""
         return self.driver
+
+    def prepare(self):
+        """Nothing to prepare: this damper itself."""
+        return self

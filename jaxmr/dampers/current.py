@@ -21,19 +21,19 @@ State: `[i, i_m, d_1, d_2]`, all in A.
 
 from __future__ import annotations
 
-import equinox as eqx
 import jax.numpy as jnp
 
+from .._fields import AbstractModel, FloatLike, nonnegative, positive
 from .._numerics import smooth_clip
-from .._validation import check_nonnegative, check_positive
 
 
-class CurrentDynamics(eqx.Module):
+class CurrentDynamics(AbstractModel):
     """Coil, driver, fluid lag and chain delay (module docstring).
 
     **Fields:**
     - `resistance`: coil resistance R [Ω].
-    - `inductance`: coil inductance L [H] (`jaxmr.magnetics.Coil` gives both).
+    - `inductance`: coil inductance L [H] (`jaxmr.magnetics.Coil` gives both; a damper
+      that models its coil puts the coil's values here, see its `current_dynamics`).
     - `max_voltage`: driver supply limit V_max [V].
     - `regulator_gain`: G [V/A]; 0 for a voltage drive, large for a current driver.
     - `fluid_time_constant`: T_m [s] (seed 003: 1–2 ms).
@@ -41,35 +41,18 @@ class CurrentDynamics(eqx.Module):
     - `voltage_smoothing`: width of the smooth voltage clip [V].
     """
 
-    resistance: float = 4.0
-    inductance: float = 0.02
-    max_voltage: float = 12.0
-    regulator_gain: float = 0.0
-    fluid_time_constant: float = 1.5e-3
-    chain_delay: float = 3e-3
-    voltage_smoothing: float = 0.05
-
-    def __check_init__(self):
-        check_positive("resistance", self.resistance, unit="Ω")
-        check_positive("inductance", self.inductance, unit="H")
-        check_positive("max_voltage", self.max_voltage, unit="V")
-        check_nonnegative("regulator_gain", self.regulator_gain, unit="V/A")
-        check_positive("fluid_time_constant", self.fluid_time_constant, unit="s")
-        check_positive("chain_delay", self.chain_delay, unit="s")
-        check_positive("voltage_smoothing", self.voltage_smoothing, unit="V")
+    resistance: FloatLike = positive(4.0, "Ω")
+    inductance: FloatLike = positive(0.02, "H")
+    max_voltage: FloatLike = positive(12.0, "V")
+    regulator_gain: FloatLike = nonnegative(0.0, "V/A")
+    fluid_time_constant: FloatLike = positive(1.5e-3, "s")
+    chain_delay: FloatLike = positive(3e-3, "s")
+    voltage_smoothing: FloatLike = positive(0.05, "V")
 
     @property
     def electrical_time_constant(self):
         """T_e = L/R [s]."""
         return self.inductance / self.resistance
-
-    @property
-    def fastest_time_constant(self):
-        """The smallest time constant of the chain [s] (sets the explicit step limit)."""
-        return jnp.minimum(
-            jnp.minimum(self.fluid_time_constant, 0.5 * self.chain_delay),
-            self.electrical_time_constant,
-        )
 
     def init_state(self):
         """All stages at rest (0 A), shape (4,)."""
@@ -78,10 +61,6 @@ class CurrentDynamics(eqx.Module):
     def effective_current(self, state):
         """The current that sets the field, i_eff [A] (last stage)."""
         return state[3]
-
-    def coil_current(self, state):
-        """The current in the coil [A]."""
-        return state[0]
 
     def voltage(self, command, state):
         """Driver voltage [V] for the current command [A]."""
@@ -96,7 +75,3 @@ class CurrentDynamics(eqx.Module):
         di_m = (i - i_m) / self.fluid_time_constant
         half = 0.5 * self.chain_delay
         return jnp.stack([di, di_m, (i_m - d1) / half, (d1 - d2) / half])
-
-    def power(self, state):
-        """Electrical power dissipated in the coil, R i² [W]."""
-        return self.resistance * state[0] ** 2

@@ -32,49 +32,30 @@ defaults reproduce these values.
 
 import math
 
-import equinox as eqx
-
 from ..fluids import MRF_132DG
 from ..materials import STEEL_1010
 from .friction import SealFriction
 from .gap_profile import ConeProfile
-from .piston import AbstractPistonValve
+from .piston import PistonValve
 
 
-class DisplacementSensitive(AbstractPistonValve):
-    """NDS-MRD (seed 000): mixed-mode MR piston in a cylinder + cones bore.
+def DisplacementSensitive(**overrides) -> PistonValve:  # noqa: N802 — a reference design
+    """NDS-MRD (seed 000): a mixed-mode MR `PistonValve` in a cylinder + cones bore.
 
-    **Fields** (SI; defaults = the calibrated reference design, module docstring):
-    `fluid`, `steel`, `gap_profile` (clearance h(z) [m]), `piston_radius`, `rod_radius`,
-    `core_radius`, `pole_length`, `coil_length`, `housing_thickness` [m],
-    `wire_diameter` [m], `fill_factor` [-], `entry_loss`, `exit_loss` [-] (minor-loss
-    coefficients, seed 000 §3.2), `velocity_smoothing` [m/s], `driver`
-    (`CurrentDynamics` settings, or `None` for a current input applied directly; the coil's
-    own R and L replace the driver's), `friction` (`SealFriction`), `shear_mode` (static),
-    `slices_per_pole` (static).
+    **Arguments:** any `PistonValve` field by name, replacing its value in the calibrated
+    reference design (module docstring): MRF-132DG, AISI 1010 steel, `ConeProfile` with
+    1.97 mm clearance over |z| ≤ 30 mm and a 1.56° cone, piston radius 22 mm, rod radius
+    10 mm, core radius 14.5 mm, poles 6 mm, coil window 10 mm, housing 6 mm, wire 0.384 mm
+    at fill 0.6, seal friction 61.8 N Coulomb / 72.1 N static, and the `PistonValve`
+    defaults for the rest (entry and exit losses 0.5 and 1.0, `velocity_smoothing`
+    2 mm/s, the exact circuit field, no driver, shear mode, 4 slices per pole).
     """
-
-    fluid: object = MRF_132DG
-    steel: object = STEEL_1010
-    gap_profile: object = ConeProfile(
+    profile = ConeProfile(
         cylinder_gap=1.97e-3, cylinder_half_length=0.03, cone_angle=math.radians(1.56)
     )
-    piston_radius: float = 0.022
-    rod_radius: float = 0.010
-    core_radius: float = 0.0145
-    pole_length: float = 0.006
-    coil_length: float = 0.010
-    housing_thickness: float = 0.006
-    wire_diameter: float = 0.384e-3
-    fill_factor: float = 0.6
-    entry_loss: float = 0.5
-    exit_loss: float = 1.0
-    velocity_smoothing: float = 2e-3
-    driver: object = None
-    friction: object = SealFriction(coulomb=61.8, static=72.1, stribeck_decay=20.0)
-    shear_mode: bool = eqx.field(static=True, default=True)
-    field_map: object = None
-    slices_per_pole: int = eqx.field(static=True, default=4)
-
-    def __check_init__(self):
-        self._check_geometry()
+    friction = SealFriction(coulomb=61.8, static=72.1, stribeck_decay=20.0)
+    geometry = dict(piston_radius=0.022, rod_radius=0.010, core_radius=0.0145,
+                    pole_length=0.006, coil_length=0.010, housing_thickness=0.006,
+                    wire_diameter=0.384e-3)  # fmt: skip
+    reference = dict(fluid=MRF_132DG, steel=STEEL_1010, gap_profile=profile, friction=friction)
+    return PistonValve(**(reference | geometry | overrides))

@@ -17,22 +17,24 @@ of the pole faces (`jaxmr.magnetics.ConicalGap`).
   $[h_{min}, h_{max}]$ by a smooth clip. Beyond the end knots the profile is flat.
 """
 
+import abc
 import math
 
-import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
 
+from .._fields import AbstractModel, FloatLike, check_fields, positive, quantity
 from .._numerics import catmull_rom, smooth_abs, smooth_clip, softplus
-from .._validation import check_positive, check_range, concrete
+from .._validation import check_less, check_range, concrete
 
 
-class AbstractGapProfile(eqx.Module):
+class AbstractGapProfile(AbstractModel):
     """A clearance profile h(z) [m] along the bore (module docstring)."""
 
+    @abc.abstractmethod
     def gap(self, z):
-        raise NotImplementedError
+        """Clearance h [m] at bore position `z` [m]."""
 
     def slope(self, z):
         """dh/dz [-] at `z` [m]."""
@@ -43,10 +45,7 @@ class AbstractGapProfile(eqx.Module):
 class UniformGap(AbstractGapProfile):
     """Constant clearance `clearance` [m]."""
 
-    clearance: float = 1.0e-3
-
-    def __check_init__(self):
-        check_positive("clearance", self.clearance, unit="m")
+    clearance: FloatLike = positive(1.0e-3, "m")
 
     def gap(self, z):
         return self.clearance + 0.0 * z
@@ -66,27 +65,20 @@ class ConeProfile(AbstractGapProfile):
     - `corner_smoothing` [m]: rounding width of the zone corner.
     """
 
-    cylinder_gap: float = 1.5e-3
-    cylinder_half_length: float = 0.03
-    cone_angle: float = math.radians(1.1)
-    stroke_half_length: float = 0.075
-    min_gap: float = 0.3e-3
-    corner_smoothing: float = 2e-3
+    cylinder_gap: FloatLike = positive(1.5e-3, "m")
+    cylinder_half_length: FloatLike = positive(0.03, "m")
+    cone_angle: FloatLike = quantity(math.radians(1.1), "rad", low=0.0, high=math.pi / 4)
+    stroke_half_length: FloatLike = positive(0.075, "m")
+    min_gap: FloatLike = positive(0.3e-3, "m")
+    corner_smoothing: FloatLike = positive(2e-3, "m")
 
     def __check_init__(self):
-        check_positive("cylinder_gap", self.cylinder_gap, unit="m")
-        check_positive("cylinder_half_length", self.cylinder_half_length, unit="m")
-        check_positive("stroke_half_length", self.stroke_half_length, unit="m")
-        check_positive("min_gap", self.min_gap, unit="m")
-        check_positive("corner_smoothing", self.corner_smoothing, unit="m")
-        h0, zc, zs, hmin = (
-            concrete(v)
-            for v in (self.cylinder_gap, self.cylinder_half_length, self.stroke_half_length,
-                      self.min_gap)
-        )  # fmt: skip
-        if any(v is None for v in (h0, zc, zs, hmin)):
-            check_range("cone_angle", self.cone_angle, 0.0, math.pi / 4, unit="rad")
+        check_fields(self)  # the bound below needs valid lengths
+        values = [concrete(v) for v in (self.cylinder_gap, self.cylinder_half_length,
+                                        self.stroke_half_length, self.min_gap)]  # fmt: skip
+        if any(v is None for v in values):
             return
+        h0, zc, zs, hmin = values
         run = np.maximum(zs - zc, 1e-12)
         theta_max = float(np.min(np.arctan(np.maximum(h0 - hmin, 0.0) / run)))
         check_range("cone_angle", self.cone_angle, 0.0, theta_max, unit="rad")
@@ -105,35 +97,25 @@ class KnotProfile(AbstractGapProfile):
     r"""Clearance knots on a uniform grid over $[-z_{max}, z_{max}]$ (module docstring).
 
     **Fields:** `knots` [m] (shape (n,), n ≥ 2, each in [`min_gap`, `max_gap`]),
-    `half_span` $z_{max}$ [m], `min_gap`, `max_gap` [m], `clip_smoothing` [m].
+    `half_span` $z_{max}$ [m], `min_gap`, `max_gap` [m] (`min_gap` < `max_gap`),
+    `clip_smoothing` [m].
     """
 
-    knots: jnp.ndarray
-    half_span: float = 0.075
-    min_gap: float = 0.3e-3
-    max_gap: float = 3.0e-3
-    clip_smoothing: float = 2e-5
+    knots: FloatLike = positive(unit="m")
+    half_span: FloatLike = positive(0.075, "m")
+    min_gap: FloatLike = positive(0.3e-3, "m")
+    max_gap: FloatLike = positive(3.0e-3, "m")
+    clip_smoothing: FloatLike = positive(2e-5, "m")
 
     def __check_init__(self):
-        check_positive("half_span", self.half_span, unit="m")
-        check_positive("min_gap", self.min_gap, unit="m")
-        check_positive("clip_smoothing", self.clip_smoothing, unit="m")
-        hmin, hmax = concrete(self.min_gap), concrete(self.max_gap)
-        if hmin is not None and hmax is not None:
-            check_range("max_gap", self.max_gap, float(np.max(hmin)), math.inf,
-                        low_open=True, high_open=True, unit="m")  # fmt: skip
-            check_range("knots", self.knots, float(np.max(hmin)), float(np.min(hmax)),
-                        unit="m")  # fmt: skip
         if jnp.ndim(self.knots) != 1 or jnp.shape(self.knots)[0] < 2:
             raise ValueError(f"knots must be a 1-D array of ≥ 2 values; got shape "
                              f"{jnp.shape(self.knots)}")  # fmt: skip
-
-    @classmethod
-    def from_profile(cls, profile, n_knots=9, **kwargs):
-        """Knots sampled from another profile (e.g. a `ConeProfile`) at n uniform points."""
-        half_span = kwargs.pop("half_span", 0.075)
-        z = jnp.linspace(-half_span, half_span, n_knots)
-        return cls(knots=profile.gap(z), half_span=half_span, **kwargs)
+        check_less("min_gap", self.min_gap, "max_gap", self.max_gap, unit="m")
+        hmin, hmax = concrete(self.min_gap), concrete(self.max_gap)
+        if hmin is not None and hmax is not None:
+            check_range("knots", self.knots, float(np.max(hmin)), float(np.min(hmax)),
+                        unit="m")  # fmt: skip
 
     @property
     def knot_positions(self):

@@ -1,19 +1,20 @@
 r"""The passive linear reference damper $F = c\,v + k\,x$.
 
-The baseline every MR design is compared with (DESIGN.md §4). It has no internal state and
-ignores the current.
+The baseline every MR design is compared with. It has no internal state and ignores the
+current.
 """
 
 from __future__ import annotations
 
-from .._validation import check_nonnegative
+from .._fields import FloatLike, nonnegative
 from .base import AbstractDamper, no_state
 
 
 class Linear(AbstractDamper):
     r"""Passive viscous damper with an optional parallel spring, $F = c\,v + k\,x$.
 
-    $F$ [N] is the force against the motion (DESIGN.md §3), so $F v = c v^2 \ge 0$.
+    $F$ [N] is the force against the motion (positive $F$ resists extension), so
+    $F v = c v^2 \ge 0$ for the viscous part.
 
     The default $c = 1500$ N·s/m is a typical passenger-car quarter damper: a damping ratio
     of about 0.3 on 300 kg sprung mass and a 20 kN/m spring ($c = 2\zeta\sqrt{k m}$).
@@ -25,12 +26,8 @@ class Linear(AbstractDamper):
     **Raises:** `ValueError` if either is negative or not finite.
     """
 
-    damping: float = 1500.0
-    stiffness: float = 0.0
-
-    def __check_init__(self):
-        check_nonnegative("damping", self.damping, unit="N·s/m")
-        check_nonnegative("stiffness", self.stiffness, unit="N/m")
+    damping: FloatLike = nonnegative(1500.0, "N·s/m")
+    stiffness: FloatLike = nonnegative(0.0, "N/m")
 
     def force(self, x, v, current, state):
         """Force [N] at displacement `x` [m] and velocity `v` [m/s]; `current` is ignored."""
@@ -39,3 +36,7 @@ class Linear(AbstractDamper):
     def init_state(self):
         """No internal state: shape `(0,)`."""
         return no_state()
+
+    def prepare(self):
+        """Nothing to prepare: this damper itself."""
+        return self

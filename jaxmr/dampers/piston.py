@@ -1,5 +1,5 @@
-r"""The annular MR piston valve shared by `FlowMode`, `MixedMode` and
-`DisplacementSensitive`.
+r"""`PistonValve`: the annular MR piston valve of `FlowMode`, `MixedMode` and
+`DisplacementSensitive` (its reference designs, each a named constructor).
 
 **Geometry.** A single-coil piston of radius $r_p$ on a rod of radius $r_r$ moves in a bore
 whose radial clearance is the gap profile $h(z)$ (`jaxmr.dampers.gap_profile`). The coil
@@ -35,88 +35,129 @@ seed 001 eq. 2).
 the valve's $Q_s = A_p v_s$ and the shear's $v_s$. Forces with $|v| \ge 12 v_s$ are the
 exact law to 1e-10 (`jaxmr.flow`). The pre-yield slope is about $F_y/v_s$ [N·s/m]; the
 fixed-step engine sub-steps to stay stable (`jaxmr.simulate`).
+
+**Preparing.** `prepare()` returns the valve ready for many evaluations: a
+`TabulatedField` becomes a `FieldTable` solved from the valve's current geometry
+(`jaxmr.dampers.field`), and a `driver` receives the coil's own resistance and inductance.
+`jaxmr.simulate` and `jaxmr.rig.prescribed_motion` prepare the valve once per run, inside
+the traced computation. `force` on a valve that still needs preparing (a `TabulatedField`,
+or a driver whose coil constants are not yet resolved) raises `ValueError`; a valve with a
+`CircuitField` and no driver needs nothing and evaluates as it is. A prepared valve is a
+snapshot of its geometry: edit the unprepared valve, then prepare it.
 """
 
+from __future__ import annotations
+
+import dataclasses
+
 import equinox as eqx
-import jax
 import jax.numpy as jnp
 
 from .. import flow
-from .._numerics import catmull_rom
-from .._validation import check_less, check_nonnegative, check_positive
-from ..magnetics import Coil, piston_circuit
+from .._fields import FloatLike, check_fields, nonnegative, positive, quantity
+from .._validation import check_less
+from ..fluids import MRFluid
+from ..magnetics import MAX_FILL_FACTOR, Coil, piston_circuit
+from ..materials import FrohlichKennelly
 from .base import AbstractMRDamper
+from .current import CurrentDynamics
+from .field import AbstractFieldModel, CircuitField, TabulatedField
+from .friction import SealFriction
+from .gap_profile import AbstractGapProfile
 
 
-class FieldMap(eqx.Module):
-    r"""Pole flux densities $B(x, i)$ tabulated on a uniform grid, cubic in both axes.
+class PistonValve(AbstractMRDamper):
+    """Annular MR piston valve (module docstring).
 
-    A vehicle simulation evaluates the damper millions of times; each exact evaluation
-    solves the nonlinear circuit. `AbstractPistonValve.tabulated()` solves it once on a
-    grid of travel $x \in [-x_{max}, x_{max}]$ and effective current $i \in [0, i_{max}]$
-    (a single batched solve, differentiable with respect to every design parameter) and
-    interpolates with Catmull–Rom cubics ($C^1$) in $x$ then $i$; inputs outside the grid
-    are clamped. What is tabulated is the secant $B/i$ (at $i = 0$ its limit
-    $\partial B/\partial i$), which varies slowly where the fluid's permeability falls with
-    the field, so $B = i \cdot (B/i)$ keeps the steep low-current rise exact in form.
-    Rebuild the map after changing the design (a map does not follow later
-    `eqx.tree_at` edits of the geometry).
-
-    **Fields:** `travel_limit` $x_{max}$ [m], `current_limit` $i_{max}$ [A], `values`
-    [T/A] (the secant B/i) of shape `(n_x, n_i, 2, slices_per_pole)`.
+    **Fields** (SI):
+    - `fluid`: the MR fluid (`jaxmr.fluids.MRFluid`); `steel`: the piston and housing
+      steel's B–H law.
+    - `gap_profile`: the clearance h(z) [m] along the bore (`jaxmr.dampers.gap_profile`).
+    - `piston_radius` r_p, `rod_radius` r_r (< r_p), `core_radius` r_c (< r_p),
+      `pole_length`, `coil_length` (the axial coil window), `housing_thickness` [m].
+    - `wire_diameter` [m], `fill_factor` [-]: the coil wound in the window (it must fit).
+    - `entry_loss`, `exit_loss` [-]: minor-loss coefficients (seed 000 §3.2).
+    - `velocity_smoothing` v_s [m/s].
+    - `field`: how the pole fields are evaluated, `CircuitField()` (default) or
+      `TabulatedField(...)` (see `tabulated`); a prepared valve holds a `FieldTable`.
+    - `driver`: `CurrentDynamics` between command and field, or `None` for a current input
+      applied directly. Its `resistance` and `inductance` are replaced by the coil's own
+      (the inductance of the circuit at the bore centre) when the valve is prepared.
+    - `friction`: `SealFriction`.
+    - `shear_mode` (static): add the wall drag of the sliding piston (mixed mode).
+    - `slices_per_pole` (static int ≥ 1): slices of each pole gap along the piston.
+    - `prepared` (static): set by `prepare()`: the driver carries the coil's constants.
     """
 
-    travel_limit: float
-    current_limit: float
-    values: jnp.ndarray
+    fluid: MRFluid
+    steel: FrohlichKennelly
+    gap_profile: AbstractGapProfile
+    piston_radius: FloatLike = positive(unit="m")
+    rod_radius: FloatLike = nonnegative(unit="m")
+    core_radius: FloatLike = positive(unit="m")
+    pole_length: FloatLike = positive(unit="m")
+    coil_length: FloatLike = positive(unit="m")
+    housing_thickness: FloatLike = positive(unit="m")
+    wire_diameter: FloatLike = positive(unit="m")
+    fill_factor: FloatLike = quantity(0.6, "", low=0.0, high=MAX_FILL_FACTOR, low_open=True)
+    entry_loss: FloatLike = nonnegative(0.5)
+    exit_loss: FloatLike = nonnegative(1.0)
+    velocity_smoothing: FloatLike = positive(2e-3, "m/s")
+    field: AbstractFieldModel = CircuitField()
+    driver: CurrentDynamics | None = None
+    friction: SealFriction = SealFriction()
+    shear_mode: bool = eqx.field(static=True, default=True)
+    slices_per_pole: int = eqx.field(static=True, default=4)
+    prepared: bool = eqx.field(static=True, default=False)
 
-    def __call__(self, x, current):
-        n_x, n_i = self.values.shape[:2]
-        u = (x + self.travel_limit) * ((n_x - 1) / (2.0 * self.travel_limit))
-        w = current * ((n_i - 1) / self.current_limit)
-        return current * catmull_rom(catmull_rom(self.values, u), w)
-
-
-class AbstractPistonValve(AbstractMRDamper):
-    """Annular MR piston valve (module docstring). Subclasses set the fields' defaults."""
-
-    fluid: eqx.AbstractVar[object]
-    steel: eqx.AbstractVar[object]
-    gap_profile: eqx.AbstractVar[object]
-    piston_radius: eqx.AbstractVar[float]
-    rod_radius: eqx.AbstractVar[float]
-    core_radius: eqx.AbstractVar[float]
-    pole_length: eqx.AbstractVar[float]
-    coil_length: eqx.AbstractVar[float]
-    housing_thickness: eqx.AbstractVar[float]
-    wire_diameter: eqx.AbstractVar[float]
-    fill_factor: eqx.AbstractVar[float]
-    entry_loss: eqx.AbstractVar[float]
-    exit_loss: eqx.AbstractVar[float]
-    velocity_smoothing: eqx.AbstractVar[float]
-    driver: eqx.AbstractVar[object]
-    friction: eqx.AbstractVar[object]
-    shear_mode: eqx.AbstractVar[bool]
-    slices_per_pole: eqx.AbstractVar[int]
-    field_map: eqx.AbstractVar[object]
-
-    def _check_geometry(self):
-        check_positive("piston_radius", self.piston_radius, unit="m")
-        check_nonnegative("rod_radius", self.rod_radius, unit="m")
+    def __check_init__(self):
+        check_fields(self)  # the cross-field checks below need valid numbers
         check_less("rod_radius", self.rod_radius, "piston_radius", self.piston_radius, unit="m")
-        check_positive("core_radius", self.core_radius, unit="m")
         check_less("core_radius", self.core_radius, "piston_radius", self.piston_radius,
                    unit="m")  # fmt: skip
-        check_positive("pole_length", self.pole_length, unit="m")
-        check_positive("coil_length", self.coil_length, unit="m")
-        check_positive("housing_thickness", self.housing_thickness, unit="m")
-        check_nonnegative("entry_loss", self.entry_loss)
-        check_nonnegative("exit_loss", self.exit_loss)
-        check_positive("velocity_smoothing", self.velocity_smoothing, unit="m/s")
         if not isinstance(self.slices_per_pole, int) or self.slices_per_pole < 1:
             raise ValueError(f"slices_per_pole must be a positive integer; got "
                              f"{self.slices_per_pole!r}")  # fmt: skip
         self.coil  # noqa: B018 — validates that the coil fits its window
+
+    # --- preparation ----------------------------------------------------------------------
+
+    def prepare(self) -> PistonValve:
+        """This valve ready for many evaluations (module docstring): its field table built
+        and its driver given the coil's resistance and inductance, both from the geometry
+        the valve has now. Preparing a prepared valve keeps its table."""
+        field = self.field.prepare(self)
+        if self.driver is None and field is self.field:
+            return self
+        driver = None if self.driver is None else self._coil_driver()
+        return dataclasses.replace(self, field=field, driver=driver, prepared=True)
+
+    def tabulated(self, travel_limit=0.075, current_limit=3.0, n_travel=31, n_current=16):
+        """This valve with `field=TabulatedField(...)` (unprepared: `prepare()` builds the
+        table). `travel_limit` [m] and `current_limit` [A] bound the grid; `n_travel`,
+        `n_current` are its sizes (static ints ≥ 2)."""
+        grid = TabulatedField(travel_limit, current_limit, n_travel, n_current)
+        return dataclasses.replace(self, field=grid)
+
+    def _coil_driver(self):
+        coil = self.coil
+        inductance = coil.inductance(self.circuit(0.0).reluctance())
+        return eqx.tree_at(
+            lambda d: (d.resistance, d.inductance), self.driver, (coil.resistance, inductance)
+        )
+
+    def current_dynamics(self):
+        """`driver` with the coil's own resistance and inductance (prepared valve), or
+        `None` without a driver."""
+        if self.driver is None:
+            return None
+        if not self.prepared:
+            raise ValueError(
+                "this PistonValve has a driver whose coil resistance and inductance are not "
+                "resolved yet: call valve.prepare() first (jaxmr.simulate and "
+                "jaxmr.rig.prescribed_motion do)"
+            )
+        return self.driver
 
     # --- derived geometry -------------------------------------------------------------
 
@@ -178,14 +219,11 @@ class AbstractPistonValve(AbstractMRDamper):
 
     def pole_flux_density(self, x, current):
         """Flux density B [T] in the gap slices of both poles, shape (2, slices_per_pole),
-        at travel `x` [m] and effective current `current` [A] (from `field_map` when the
-        damper is `tabulated`, else from the circuit solve)."""
-        if self.field_map is not None:
-            return self.field_map(x, current)
-        return self.solved_flux_density(x, current)
+        at travel `x` [m] and effective current `current` [A], from the `field` model."""
+        return self.field.flux_density(self, x, current)
 
     def solved_flux_density(self, x, current):
-        """`pole_flux_density` from the nonlinear circuit solve (no table)."""
+        """`pole_flux_density` from the nonlinear circuit solve (whatever the `field`)."""
         circuit = self.circuit(x)
         sol = circuit.solve(self.turns * current, throw=False)
         u, _ = self._slice_offsets()
@@ -194,33 +232,6 @@ class AbstractPistonValve(AbstractMRDamper):
             h = self.gap_profile.gap(x + z + u)
             out.append(self.fluid.magnetic.flux_density(sol.mmf_drop[idx] / h))
         return jnp.stack(out)
-
-    def tabulated(self, travel_limit=0.075, current_limit=3.0, n_travel=31, n_current=16):
-        """This damper with its pole fields tabulated (`FieldMap`) for fast simulation.
-
-        `travel_limit` [m] and `current_limit` [A] bound the grid; `n_travel`, `n_current`
-        are its sizes (static)."""
-        xs = jnp.linspace(-travel_limit, travel_limit, n_travel)
-        cs = jnp.linspace(0.0, current_limit, n_current)[1:]
-
-        def secants(x):
-            b = jax.vmap(lambda i: self.solved_flux_density(x, i))(cs)
-            zero = jnp.zeros((), dtype=cs.dtype)
-            slope0 = jax.jvp(lambda i: self.solved_flux_density(x, i), (zero,), (zero + 1,))[1]
-            return jnp.concatenate([slope0[None], b / cs[:, None, None]])
-
-        table = FieldMap(travel_limit, current_limit, jax.vmap(secants)(xs))
-        return eqx.tree_at(lambda d: d.field_map, self, table, is_leaf=lambda n: n is None)
-
-    def current_dynamics(self):
-        """`driver` with the coil's own resistance and inductance (at the bore centre)."""
-        if self.driver is None:
-            return None
-        coil = self.coil
-        inductance = coil.inductance(self.circuit(0.0).reluctance())
-        return eqx.tree_at(
-            lambda d: (d.resistance, d.inductance), self.driver, (coil.resistance, inductance)
-        )
 
     # --- flow ---------------------------------------------------------------------------
 
@@ -243,6 +254,9 @@ class AbstractPistonValve(AbstractMRDamper):
         return gaps, lengths, taus
 
     def field_force(self, x, v, current):
+        """Valve force (plus the wall drag in shear mode) [N] against the motion at travel
+        `x` [m], velocity `v` [m/s] and effective current `current` [A]; no seal friction
+        (module docstring)."""
         gaps, lengths, taus = self._slices(x, current)
         eta, rho = self.fluid.viscosity, self.fluid.density
         area = self.piston_area
@@ -262,12 +276,3 @@ class AbstractPistonValve(AbstractMRDamper):
                 )
             )
         return force
-
-    def yield_force(self, x, current):
-        """Quasi-static force [N] as v → 0⁺ (just outside the smoothing band), no friction."""
-        return self.field_force(x, 12.0 * self.velocity_smoothing, current)
-
-    def max_force_slope(self, x, current):
-        """dF/dv [N·s/m] at v = 0 (the pre-yield slope), for the explicit-step limit."""
-        f = lambda v: self.field_force(x, v, current) + self.friction(v)
-        return jax.grad(f)(jnp.zeros_like(jnp.asarray(x, dtype=float)))

@@ -115,11 +115,13 @@ import equinox as eqx
 import jax.numpy as jnp
 
 from .. import flow
+from .._fields import FloatLike, check_fields, nonnegative, positive, unit_interval
 from .._numerics import smooth_step
-from .._validation import check_less, check_nonnegative, check_positive, check_range
-from ..fluids import SEED002_LAB
+from .._validation import check_less
+from ..fluids import SEED002_LAB, MRFluid
 from ..magnetics import SaturatingFieldLaw
 from .base import AbstractMRDamper
+from .current import CurrentDynamics
 from .friction import SealFriction
 
 SEED002_FIELD = SaturatingFieldLaw(gain=0.4601, saturation=2.0)
@@ -151,49 +153,35 @@ class TwinTubeBypass(AbstractMRDamper):
     - `exact_disks` (static): the exact Bingham radial law instead of eq. 3's c = 2.85.
     """
 
-    fluid: object = SEED002_LAB
-    field_law: object = SEED002_FIELD
-    piston_diameter: float = 0.050
-    rod_diameter: float = 0.0354
-    disk_gap: float = 0.8e-3
-    disk_inner_radius: float = 8e-3
-    disk_outer_radius: float = 0.050
-    yield_coefficient: float = 2.85
-    passage_diameter: float = 0.010
-    passage_length: float = 0.060
-    minor_loss: float = 3.0
-    piston_valve_area: float = 1.2e-4
-    foot_valve_area: float = 3.0e-4
-    discharge_coefficient: float = 0.7
-    reservoir_pressure: float = 0.0
-    coil_resistance: float = 10.0
-    velocity_smoothing: float = 1e-3
-    driver: object = None
-    friction: object = SealFriction(coulomb=60.0, static=80.0, stribeck_decay=20.0)
+    fluid: MRFluid = SEED002_LAB
+    field_law: SaturatingFieldLaw = SEED002_FIELD
+    piston_diameter: FloatLike = positive(0.050, "m")
+    rod_diameter: FloatLike = positive(0.0354, "m")
+    disk_gap: FloatLike = positive(0.8e-3, "m")
+    disk_inner_radius: FloatLike = positive(8e-3, "m")
+    disk_outer_radius: FloatLike = positive(0.050, "m")
+    yield_coefficient: FloatLike = positive(2.85)
+    passage_diameter: FloatLike = positive(0.010, "m")
+    passage_length: FloatLike = positive(0.060, "m")
+    minor_loss: FloatLike = nonnegative(3.0)
+    piston_valve_area: FloatLike = positive(1.2e-4, "m²")
+    foot_valve_area: FloatLike = positive(3.0e-4, "m²")
+    discharge_coefficient: FloatLike = unit_interval(0.7, open_low=True)
+    reservoir_pressure: FloatLike = nonnegative(0.0, "Pa")
+    coil_resistance: FloatLike = positive(10.0, "Ω")
+    velocity_smoothing: FloatLike = positive(1e-3, "m/s")
+    driver: CurrentDynamics | None = None
+    friction: SealFriction = SealFriction(coulomb=60.0, static=80.0, stribeck_decay=20.0)
     exact_disks: bool = eqx.field(static=True, default=False)
 
     def __check_init__(self):
-        check_positive("piston_diameter", self.piston_diameter, unit="m")
-        check_positive("rod_diameter", self.rod_diameter, unit="m")
+        check_fields(self)  # the cross-field checks below need valid numbers
         check_less("rod_diameter", self.rod_diameter, "piston_diameter", self.piston_diameter,
                    unit="m")  # fmt: skip
-        check_positive("disk_gap", self.disk_gap, unit="m")
-        check_positive("disk_inner_radius", self.disk_inner_radius, unit="m")
         check_less("disk_inner_radius", self.disk_inner_radius, "disk_outer_radius",
                    self.disk_outer_radius, unit="m")  # fmt: skip
         check_less("disk_gap", self.disk_gap, "disk_outer_radius - disk_inner_radius",
                    self.disk_outer_radius - self.disk_inner_radius, unit="m")  # fmt: skip
-        check_positive("yield_coefficient", self.yield_coefficient)
-        check_positive("passage_diameter", self.passage_diameter, unit="m")
-        check_positive("passage_length", self.passage_length, unit="m")
-        check_nonnegative("minor_loss", self.minor_loss)
-        check_positive("piston_valve_area", self.piston_valve_area, unit="m²")
-        check_positive("foot_valve_area", self.foot_valve_area, unit="m²")
-        check_range("discharge_coefficient", self.discharge_coefficient, 0.0, 1.0,
-                    low_open=True)  # fmt: skip
-        check_nonnegative("reservoir_pressure", self.reservoir_pressure, unit="Pa")
-        check_positive("coil_resistance", self.coil_resistance, unit="Ω")
-        check_positive("velocity_smoothing", self.velocity_smoothing, unit="m/s")
 
     # --- geometry -------------------------------------------------------------------------
 
@@ -269,7 +257,12 @@ class TwinTubeBypass(AbstractMRDamper):
         return s * self.rebound_force(v, current) + (1.0 - s) * self.compression_force(v, current)
 
     def current_dynamics(self):
-        """`driver` with the coil resistance of Table 1 (10 Ω), or `None`."""
+        """`driver` with the coil resistance of Table 1 (`coil_resistance`, 10 Ω) in place
+        of its own, or `None`."""
         if self.driver is None:
             return None
         return eqx.tree_at(lambda d: d.resistance, self.driver, self.coil_resistance)
+
+    def prepare(self):
+        """Nothing to prepare: this damper itself."""
+        return self
