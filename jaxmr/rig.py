@@ -245,6 +245,7 @@ def prescribed_motion(
     **Raises:** `ValueError` for mismatched shapes, fewer than 2 samples, or a traced `t`
     without `engine`.
     """
+    damper = damper.prepare()
     if engine is None:
         engine = default_engine(t)
     t = jnp.asarray(t)

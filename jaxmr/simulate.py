@@ -216,7 +216,7 @@ def stable_substeps(vehicle, damper, dt, controller=None, *, velocity=1.0, safet
     controller = as_controller(controller)
     try:
         with jax.ensure_compile_time_eval():
-            return _probe(vehicle, damper, dt, controller, velocity, safety)
+            return _probe(vehicle, damper.prepare(), dt, controller, velocity, safety)
     except (jax.errors.ConcretizationTypeError, jax.errors.TracerArrayConversionError) as e:
         raise ValueError(
             "stable_substeps needs concrete vehicle, damper and controller parameters, but "
@@ -284,6 +284,7 @@ def simulate(
     is reported, not raised).
     """
     controller = as_controller(controller)
+    damper = damper.prepare()
     if road.t.shape[-1] < 2:
         raise ValueError(f"road must have at least 2 samples; got {road.t.shape[-1]}")
     if engine is None:
