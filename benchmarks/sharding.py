@@ -1,4 +1,4 @@
-"""Sharded vs unsharded design loss and gradient on forced CPU devices (DESIGN.md §8).
+"""Sharded vs unsharded design loss and gradient on forced CPU devices.
 
     python benchmarks/sharding.py [--devices N] [--quick] [--x64] [--out DIR]
 
@@ -8,7 +8,7 @@ jax is imported (the device count is fixed when the backend starts). There it bu
 main job's design problem (`jaxmr.design.default_problem`; `--quick`: classes B and D at
 10 and 30 m/s, one 1 s road each) and times, in the same run, the forward loss
 (`problem.loss`) and the loss with its gradient (`jaxmr.design.loss_and_grad`), each
-unsharded and with the road batch sharded over the N devices (`DesignProblem.sharded`,
+unsharded and with the road batch sharded over the N devices (`NDSProblem.sharded`,
 `jax.shard_map` through `jaxmr.parallel.batch_map`).
 
 Each timing is the minimum of several repeats after a warm-up call (the compile time, with
@@ -71,14 +71,12 @@ def _child(args):
     from jaxmr import design
 
     assert jax.device_count() == args.devices, jax.devices()
-    grid = (
-        {"classes": ("B", "D"), "speeds": (10.0, 30.0), "realisations": 1, "duration": 1.0}
-        if args.quick
-        else {}  # the main job: classes B-D x 10, 20, 30 m/s, one 3 s road each
-    )
+    grid = design.RoadGrid()  # the main job: classes B-D x 10, 20, 30 m/s, one 3 s road each
+    if args.quick:
+        grid = grid.updated(classes=("B", "D"), speeds=(10.0, 30.0), duration=1.0)
     repeat = 3 if args.quick else 5
     t0 = time.perf_counter()
-    unsharded = design.default_problem(**grid, sharded=False)
+    unsharded = design.default_problem(grid, sharded=False)
     build_s = time.perf_counter() - t0
     sharded = dataclasses.replace(unsharded, sharded=True)
     u = unsharded.init_params
@@ -131,7 +129,7 @@ def _child(args):
         "batch": n_roads,
         "padded_batch": per_device * args.devices,
         "samples_per_road": samples,
-        "substeps": unsharded.substeps,
+        "engine": unsharded.engine,
         "repeats": repeat,
         "problem_build_s": build_s,
         "max_relative_loss_difference": loss_difference,

@@ -12,10 +12,11 @@ Gauss–Newton loop on the exact Jacobian from `jax.jacfwd`) to the measured for
 - flux density in the gap at 3 A: ≈ 0.84 T at the centre, ≈ 1.48 T at the stroke end
   (weighted lower: the seed's value is a point probe of an FE model).
 
-Free parameters, each mapped from an unbounded variable into a physical range by a
-sigmoid: cylindrical-zone clearance (0.8–2.5 mm), end-to-centre clearance ratio at the
-stroke end (0.2–0.95, which sets the cone angle), wire diameter (0.25–1.0 mm, hence the
-turns) and the Coulomb seal friction (20–100 N). The residuals are relative errors. Run:
+Free parameters, each mapped from an unbounded variable into a physical range by the
+sigmoid map of `jaxmr.design.BoundedParameters`: cylindrical-zone clearance (0.8–2.5 mm),
+end-to-centre clearance ratio at the stroke end (0.2–0.95, which sets the cone angle), wire
+diameter (0.25–1.0 mm, hence the turns) and the Coulomb seal friction (20–100 N). The
+residuals are relative errors. Run:
 
     python experiments/nds_mrd_calibration.py [--quick] [--out DIR]
 
@@ -28,15 +29,13 @@ import json
 import math
 import pathlib
 
+import equinox as eqx
 import jax
+import jax.numpy as jnp
+import numpy as np
 
-jax.config.update("jax_enable_x64", True)
-
-import equinox as eqx  # noqa: E402
-import jax.numpy as jnp  # noqa: E402
-import numpy as np  # noqa: E402
-
-import jaxmr as mr  # noqa: E402
+import jaxmr as mr
+from jaxmr.design import BoundedParameters
 
 SPEED = 0.016
 CENTRE, END = 0.0, 0.06
@@ -45,35 +44,34 @@ GAIN_TARGETS = {0.0: 1.368, 1.0: 2.043, 2.0: 1.943, 3.0: 1.871}
 FIELD_TARGETS = {CENTRE: 0.84, END: 1.48}
 FIELD_WEIGHT = 0.3
 
-
-BOUNDS = ((0.8e-3, 2.5e-3), (0.2, 0.95), (0.25e-3, 1.0e-3), (20.0, 100.0))
-
-
-def physical(p):
-    """(h0 [m], end/centre clearance ratio [-], wire diameter [m], friction [N])."""
-    return [lo + (hi - lo) * jax.nn.sigmoid(u) for u, (lo, hi) in zip(p, BOUNDS, strict=True)]
-
-
-def unconstrained(values):
-    """Inverse of `physical`."""
-    return jnp.array(
-        [jnp.log((v - lo) / (hi - v)) for v, (lo, hi) in zip(values, BOUNDS, strict=True)]
-    )
+PARAMETERS = BoundedParameters.of(
+    cylinder_gap=(0.8e-3, 2.5e-3, "m"),
+    end_ratio=(0.2, 0.95, "-"),
+    wire_diameter=(0.25e-3, 1.0e-3, "m"),
+    friction=(20.0, 100.0, "N"),
+)
+"""The free parameters: cylindrical-zone clearance, end/centre clearance ratio at the
+stroke end, wire diameter, Coulomb seal friction."""
 
 
-def build(p, base):
-    """Damper from the unconstrained parameters p (see `physical`)."""
-    h0, ratio, wire, fric = physical(p)
+def build(u, base):
+    """Damper from the unconstrained parameters `u` (see `PARAMETERS`)."""
+    p = PARAMETERS.to_physical(u)
     g = base.gap_profile
-    tan_theta = h0 * (1.0 - ratio) / (g.stroke_half_length - g.cylinder_half_length)
+    cone_length = g.stroke_half_length - g.cylinder_half_length
+    tan_theta = p.cylinder_gap * (1.0 - p.end_ratio) / cone_length
     profile = eqx.tree_at(
-        lambda g: (g.cylinder_gap, g.cone_angle), base.gap_profile, (h0, jnp.arctan(tan_theta))
+        lambda g: (g.cylinder_gap, g.cone_angle),
+        base.gap_profile,
+        (p.cylinder_gap, jnp.arctan(tan_theta)),
     )
     friction = eqx.tree_at(
-        lambda f: (f.coulomb, f.static), base.friction, (fric, fric * 70.0 / 60.0)
+        lambda f: (f.coulomb, f.static), base.friction, (p.friction, p.friction * 70.0 / 60.0)
     )
     return eqx.tree_at(
-        lambda d: (d.gap_profile, d.wire_diameter, d.friction), base, (profile, wire, friction)
+        lambda d: (d.gap_profile, d.wire_diameter, d.friction),
+        base,
+        (profile, p.wire_diameter, friction),
     )
 
 
@@ -116,10 +114,15 @@ def main(argv=None):
     ap.add_argument("--quick", action="store_true", help="fewer solver steps")
     ap.add_argument("--out", default="results", help="output folder")
     args = ap.parse_args(argv)
+    jax.config.update("jax_enable_x64", True)
     base = mr.dampers.DisplacementSensitive()
     g = base.gap_profile
-    end_ratio = float(g.end_gap / g.cylinder_gap)
-    p0 = unconstrained([g.cylinder_gap, end_ratio, base.wire_diameter, base.friction.coulomb])
+    p0 = PARAMETERS.to_unconstrained({
+        "cylinder_gap": g.cylinder_gap,
+        "end_ratio": g.end_gap / g.cylinder_gap,
+        "wire_diameter": base.wire_diameter,
+        "friction": base.friction.coulomb,
+    })  # fmt: skip
     value = levenberg_marquardt(
         jax.jit(lambda q: residuals(q, base)),
         jax.jit(jax.jacfwd(lambda q: residuals(q, base))),
@@ -127,17 +130,16 @@ def main(argv=None):
         steps=10 if args.quick else 60,
     )
     d = build(value, base)
-    h0, _, wire, fric = (float(v) for v in physical(value))
-    tan_theta = math.tan(float(d.gap_profile.cone_angle))
+    fitted = PARAMETERS.to_physical(value)
     forces, gains, fields = model_values(d)
     report = {
         "seed": "000_671a6a7141e06b7b.txt",
         "parameters": {
-            "cylinder_gap_m": h0,
-            "cone_angle_deg": math.degrees(math.atan(tan_theta)),
-            "wire_diameter_m": wire,
+            "cylinder_gap_m": float(fitted.cylinder_gap),
+            "cone_angle_deg": math.degrees(float(d.gap_profile.cone_angle)),
+            "wire_diameter_m": float(fitted.wire_diameter),
             "turns": float(d.turns),
-            "friction_coulomb_N": fric,
+            "friction_coulomb_N": float(fitted.friction),
             "end_gap_m": float(d.gap_profile.gap(END + 0.5 * (d.coil_length + d.pole_length))),
         },
         "targets_vs_model": {

@@ -5,16 +5,19 @@ road study of passive vs NDS-MRD + skyhook, `jaxmr.montecarlo`).
                  [--resume] [--quick] [--no-progress]
 
 runs the main job: the default NDS-MRD design problem (`jaxmr.design.default_problem`)
-optimised with Adam, then a report on held-out roads. It writes into `--out` (default
-`results/`): `design.json` (the optimised design, physical units), `history.csv`,
-`report.json` and `report.txt` (the comparison table and sensitivities), figures (PNG) and
+optimised with Adam, then a report on held-out roads (`jaxmr.design.report`). It writes
+into `--out` (default `results/`): `design.json` (the optimised design; lengths in m,
+the cone angle in degrees, its radian value beside it), `history.csv`, `report.json` and
+`report.txt` (the comparison table, the design and the sensitivities), figures (PNG) and
 `checkpoint.npz` (resume an interrupted run with `--resume`).
 
 A `--config` TOML file may set: `steps`, `roads` (realisations per class and speed),
 `seed`, `duration` [s], `dt` [s], `learning_rate`, `classes` (list of "A"…"H"),
 `speeds` (list, m/s), `penalty`, and a `[limits]` table with the fields of
 `jaxmr.design.Limits`. An unknown key or an out-of-range value is an error (exit code 2)
-that names the key; nothing is written. Command-line flags override the file.
+that names the key; nothing is written. Command-line flags override the file. Settings
+not given take the defaults of `jaxmr.road_grid.RoadGrid` (the roads),
+`jaxmr.design.default_problem` (the penalty) and of this job (20 steps, learning rate 0.1).
 """
 
 import argparse
@@ -22,6 +25,15 @@ import pathlib
 import sys
 import time
 import tomllib
+
+from . import design, montecarlo
+from .road_grid import RoadGrid
+
+_JOB = {"steps": 20, "learning_rate": 0.1}
+"""Settings of the main job that are not those of its problem or roads."""
+
+_QUICK = {"steps": 3, "duration": 1.5, "classes": ("B", "D"), "speeds": (10.0, 30.0)}
+"""`--quick`: a fast smoke run (4 short roads, 3 steps)."""
 
 _SCALARS = {
     # key: (type, low, high, inclusive-low)
@@ -109,6 +121,7 @@ def load_config(path):
 
 
 def _parser():
+    grid, study = RoadGrid(), montecarlo.default_grid()
     p = argparse.ArgumentParser(
         prog="jaxmr",
         description="jaxmr: differentiable physics for designing MR dampers.",
@@ -117,28 +130,35 @@ def _parser():
     d = sub.add_parser(
         "design",
         help="optimise the default NDS-MRD + skyhook design and report on held-out roads",
-        description=__doc__.split("\n\n")[1],
+        description=__doc__.split("\n\n")[2],
+        epilog=__doc__.split("\n\n")[3],
     )
-    d.add_argument("--steps", type=int, help="optimiser steps (default 20)")
+    d.add_argument("--steps", type=int, help=f"optimiser steps (default {_JOB['steps']})")
     d.add_argument("--out", default="results", help="output folder (default results/)")
-    d.add_argument("--seed", type=int, help="random seed of the training roads (default 0)")
-    d.add_argument("--roads", type=int, help="realisations per road class and speed (default 1)")
-    d.add_argument("--config", help="TOML file of settings (see module docstring)")
+    d.add_argument("--seed", type=int,
+                   help=f"random seed of the training roads (default {grid.seed})")  # fmt: skip
+    d.add_argument("--roads", type=int, help="realisations per road class and speed "
+                   f"(default {grid.realisations})")  # fmt: skip
+    d.add_argument("--config", help="TOML file of settings (below)")
     d.add_argument("--resume", action="store_true", help="continue from out/checkpoint.npz")
     d.add_argument("--quick", action="store_true",
                    help="a fast smoke run: 3 steps, short roads, 2 classes")  # fmt: skip
     d.add_argument("--no-progress", action="store_true", help="no progress bar")
+    classes, speeds = ", ".join(study.classes), ", ".join(f"{v:g}" for v in study.speeds)
     s = sub.add_parser(
         "study",
         help="Monte Carlo study: passive damper vs NDS-MRD + skyhook on random ISO 8608 roads",
-        description="Run a passive linear damper (1500 N·s/m) and the NDS-MRD with skyhook "
-        "control over ISO 8608 classes B–D at 10, 20, 30 m/s, several random realisations "
-        "per cell; print the per-cell statistics and write study.csv, study.json, study.png.",
+        description="Run a passive linear damper and the NDS-MRD with skyhook control over "
+        f"ISO 8608 classes {classes} at {speeds} m/s, several "
+        "random realisations per cell; print the per-cell statistics and write study.csv, "
+        "study.json, study.png.",
     )
-    s.add_argument("--realisations", type=int, default=8,
-                   help="random roads per class and speed (default 8)")  # fmt: skip
-    s.add_argument("--duration", type=float, default=10.0, help="road length [s] (default 10)")
-    s.add_argument("--seed", type=int, default=0, help="random seed of the roads (default 0)")
+    s.add_argument("--realisations", type=int, default=study.realisations,
+                   help=f"roads per class and speed (default {study.realisations})")  # fmt: skip
+    s.add_argument("--duration", type=float, default=study.duration,
+                   help=f"road length [s] (default {study.duration:g})")  # fmt: skip
+    s.add_argument("--seed", type=int, default=study.seed,
+                   help=f"random seed of the roads (default {study.seed})")  # fmt: skip
     s.add_argument("--out", default="results", help="output folder (default results/)")
     return p
 
@@ -149,16 +169,11 @@ def run_study(args):
     if not 0.5 <= args.duration <= 600.0:
         raise ConfigError(f"--duration must be in [0.5, 600] s; got {args.duration:g}")
     t0 = time.perf_counter()
-    from . import montecarlo
-
     out = pathlib.Path(args.out)
     print("jaxmr study: tabulating the NDS-MRD and simulating ...", flush=True)
-    result = montecarlo.study(
-        montecarlo.default_configurations(),
-        realisations=args.realisations,
-        duration=args.duration,
-        seed=args.seed,
-    )
+    grid = montecarlo.default_grid().updated(realisations=args.realisations,
+                                             duration=args.duration, seed=args.seed)  # fmt: skip
+    result = montecarlo.study(montecarlo.default_configurations(), grid)
     out.mkdir(parents=True, exist_ok=True)
     result.to_csv(out / "study.csv")
     result.to_json(out / "study.json")
@@ -172,8 +187,7 @@ def run_study(args):
 def _settings(args):
     cfg = load_config(args.config) if args.config else {}
     if args.quick:
-        cfg = {"steps": 3, "duration": 1.5, "classes": ("B", "D"), "speeds": (10.0, 30.0),
-               **cfg}  # fmt: skip
+        cfg = {**_QUICK, **cfg}
     for key in ("steps", "seed", "roads"):
         value = getattr(args, key)
         if value is not None:
@@ -181,32 +195,24 @@ def _settings(args):
             if not low <= value <= high:
                 raise ConfigError(f"--{key} must be in [{low}, {high}]; got {value}")
             cfg[key] = value
-    return cfg
+    return {**_JOB, **cfg}
 
 
 def run_design(args):
     cfg = _settings(args)
     out = pathlib.Path(args.out)
     t0 = time.perf_counter()
-    import optax
-
-    from . import design, report
-
-    limits = design.Limits(**cfg.get("limits", {}))
+    grid = RoadGrid().updated(
+        classes=cfg.get("classes"), speeds=cfg.get("speeds"), realisations=cfg.get("roads"),
+        duration=cfg.get("duration"), dt=cfg.get("dt"), seed=cfg.get("seed"),
+    )  # fmt: skip
+    options = {"penalty": cfg["penalty"]} if "penalty" in cfg else {}
     print("jaxmr design: building the problem (roads, reference design) ...", flush=True)
-    problem = design.default_problem(
-        classes=cfg.get("classes", ("B", "C", "D")),
-        speeds=cfg.get("speeds", (10.0, 20.0, 30.0)),
-        realisations=cfg.get("roads", 1),
-        duration=cfg.get("duration", 3.0),
-        dt=cfg.get("dt", 1e-3),
-        seed=cfg.get("seed", 0),
-        limits=limits,
-        penalty=cfg.get("penalty", 30.0),
-    )
-    n_roads = problem.roads.t.shape[0]
-    print(f"  {n_roads} training roads, {n_roads} held-out roads, "
-          f"{problem.substeps} RK4 sub-steps per 1 ms sample", flush=True)  # fmt: skip
+    problem = design.default_problem(grid, limits=design.Limits(**cfg.get("limits", {})),
+                                     **options)  # fmt: skip
+    print(f"  {grid.size} training roads, {grid.size} held-out roads, "
+          f"engine: {problem.engine} RK4 sub-steps per {1e3 * grid.dt:g} ms sample",
+          flush=True)  # fmt: skip
     if problem.sharded:
         import jax
 
@@ -214,39 +220,14 @@ def run_design(args):
     out.mkdir(parents=True, exist_ok=True)
     result = design.optimize(
         problem,
-        optax.adam(cfg.get("learning_rate", 0.1)),
-        steps=cfg.get("steps", 20),
+        design.default_optimizer(cfg["learning_rate"]),
+        steps=cfg["steps"],
         checkpoint=out / "checkpoint.npz",
         resume=args.resume,
         progress=not args.no_progress,
     )
     print("jaxmr design: evaluating on held-out roads ...", flush=True)
-    table, series = report.compare(problem, result.params)
-    sens = problem.sensitivities(result.params)
-    summary = report.design_summary(problem, result.params)
-    fin = result.final
-    summary["final"] = {
-        "loss": fin["loss"],
-        "comfort_train": fin["comfort"],
-        "violations": {k[2:]: v for k, v in fin.items() if k.startswith("g_")},
-    }
-    report.write_json(summary, out / "design.json")
-    report.write_history(result.history, out / "history.csv")
-    text = report.format_table(table)
-    sens_lines = ["", "normalised sensitivities (dJ/dp)·p/J at the optimum:",
-                  f"{'parameter':<16}{'comfort':>12}{'on-force':>12}"]  # fmt: skip
-    for name in problem.names:
-        sens_lines.append(
-            f"{name:<16}{sens['comfort'][name]:>12.4f}{sens['on_force'][name]:>12.4f}"
-        )
-    full = "held-out roads (other random phases), mean over roads:\n" + text + "\n".join(sens_lines)
-    (out / "report.txt").write_text(full + "\n")
-    violations = summary["final"]["violations"]
-    report.write_json(
-        {"heldout": table, "sensitivities": sens, "violations": violations}, out / "report.json"
-    )
-    report.figures(problem, result, series, out, sens)
-    print(full)
+    print(design.report.write_report(problem, result, out))
     print(f"\nwrote {out}/ in {time.perf_counter() - t0:.0f} s", flush=True)
     return 0
 

@@ -1,11 +1,13 @@
 r"""Monte Carlo studies: damper configurations over a grid of random ISO 8608 roads.
 
-`study` runs every configuration (a damper and an optional controller) over the grid
-road class × speed × realisation, each configuration in one vmapped call of the fixed-step
-engine (`save=False`, DESIGN.md §8), optionally sharded over devices with `jax.shard_map`
-along the batch axis (`jaxmr.parallel.batch_map`). All configurations see the same roads
-(common random numbers), so differences between them are not blurred by road-to-road
-scatter.
+`study` runs every configuration (a damper and an optional controller) over a
+`jaxmr.road_grid.RoadGrid` (road class × speed × realisation), each configuration in one
+vmapped call of the fixed-step engine that keeps only the integrals of the response (no
+time series, so memory does not grow with the batch), optionally sharded over devices with
+`jax.shard_map` along the batch axis (`jaxmr.parallel.batch_map`). All configurations see
+the same roads (common random numbers), so differences between them are not blurred by
+road-to-road scatter. `simulate_batch` is that batched simulation, shared with
+`jaxmr.design`.
 
 Per configuration and cell (class, speed) the result holds, for each metric, the mean, the
 sample standard deviation $s$ (ddof 1), the 5/50/95 % percentiles and the half-width
@@ -13,8 +15,9 @@ $w = t_{(1+c)/2,\,n-1}\, s/\sqrt{n}$ of the two-sided confidence interval of the
 level $c$ (Student $t$, $n$ realisations). `StudyResult.realisations_needed` inverts the
 normal approximation, $n = (z_{(1+c)/2}\, s / w)^2$, for a target half-width $w$.
 
-Metrics (DESIGN.md §9): `weighted_rms_acceleration` (ISO 2631-1 Wk RMS, m/s²), `vdv`
-(m/s^1.75), `travel_rms` (m) and `tyre_load_ratio` (RMS dynamic over static tyre load).
+Metrics: `weighted_rms_acceleration` (ISO 2631-1 Wk-weighted RMS sprung acceleration,
+m/s²), `vdv` (vibration dose value, m/s^1.75), `travel_rms` (RMS suspension travel, m) and
+`tyre_load_ratio` (RMS dynamic over static tyre load, -).
 """
 
 import csv
@@ -29,12 +32,15 @@ import jax.numpy as jnp
 import numpy as np
 from scipy import stats as _stats
 
-from . import parallel
-from . import roads as _roads
+from . import control, parallel
 from ._validation import check_positive
-from .design import road_batch
+from .dampers import DisplacementSensitive, Linear
+from .road_grid import RoadGrid
 from .simulate import simulate, stable_substeps
 from .vehicles import QuarterCar
+
+PASSIVE_DAMPING = 1500.0
+"""Passive reference damping [N·s/m] (ζ ≈ 0.3 on the default quarter car's body mode)."""
 
 METRICS = ("weighted_rms_acceleration", "vdv", "travel_rms", "tyre_load_ratio")
 """Metric names (the `SimulationResult` properties), in the order of the result arrays."""
@@ -61,10 +67,11 @@ class StudyResult:
 
     **Fields:**
     - `configurations`: configuration names, in input order.
-    - `classes`, `speeds` [m/s], `realisations`, `duration` [s], `dt` [s], `seed`,
-      `confidence`: the grid and settings.
+    - `grid`: the `RoadGrid` of the study; `classes`, `speeds` [m/s], `realisations`,
+      `duration` [s], `dt` [s] and `seed` read it.
+    - `confidence`: the level of the confidence intervals.
     - `samples`: `{configuration: {metric: array (n_classes, n_speeds, realisations)}}`,
-      the per-road values (float64 NumPy).
+      the per-road values (float64 NumPy, SI units).
     - `statistics`: `{configuration: {metric: {statistic: array (n_classes, n_speeds)}}}`
       with the statistics of `STATISTICS`.
     - `substeps`: `{configuration: RK4 sub-steps per road sample}`.
@@ -72,17 +79,19 @@ class StudyResult:
     """
 
     configurations: tuple
-    classes: tuple
-    speeds: tuple
-    realisations: int
-    duration: float
-    dt: float
-    seed: int
+    grid: RoadGrid
     confidence: float
     samples: dict
     statistics: dict
     substeps: dict
     devices: int
+
+    classes = property(lambda self: self.grid.classes, doc="ISO 8608 classes of the grid.")
+    speeds = property(lambda self: self.grid.speeds, doc="Speeds of the grid [m/s].")
+    realisations = property(lambda self: self.grid.realisations, doc="Roads per cell.")
+    duration = property(lambda self: self.grid.duration, doc="Road length [s].")
+    dt = property(lambda self: self.grid.dt, doc="Road sample step [s].")
+    seed = property(lambda self: self.grid.seed, doc="Key of the roads.")
 
     def stat(self, configuration, metric, statistic="mean"):
         """One statistic of one metric, array (n_classes, n_speeds)."""
@@ -186,15 +195,15 @@ class StudyResult:
 
     def plot(self, path):
         """Figure (PNG): each metric against speed, one panel per class, one line (mean with
-        confidence-interval error bars) per configuration."""
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
+        confidence-interval error bars) per configuration. Drawn on a Matplotlib `Figure`
+        with its own Agg canvas: no pyplot, no global backend choice."""
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.figure import Figure
 
         nc = len(self.classes)
-        fig, axes = plt.subplots(len(METRICS), nc, figsize=(3.2 * nc + 1, 9), squeeze=False,
-                                 sharex=True)  # fmt: skip
+        fig = Figure(figsize=(3.2 * nc + 1, 9))
+        FigureCanvasAgg(fig)
+        axes = fig.subplots(len(METRICS), nc, squeeze=False, sharex=True)
         speeds = np.asarray(self.speeds, dtype=float)
         for r, m in enumerate(METRICS):
             label, unit, scale = _LABELS[m]
@@ -214,7 +223,6 @@ class StudyResult:
         axes[0, 0].legend(fontsize=8)
         fig.tight_layout()
         fig.savefig(path, dpi=110)
-        plt.close(fig)
 
 
 def _cell_statistics(x, confidence):
@@ -233,29 +241,57 @@ def _cell_statistics(x, confidence):
     }
 
 
-@eqx.filter_jit
-def _metrics(batch, vehicle, damper, controller, substeps, mesh):
-    """Batched `Road` → metrics array (batch, len(METRICS)), sharded over `mesh` (or not,
-    when `None`) by `parallel.batch_map`; compiled once per configuration structure."""
+def stable_engine(vehicle, damper, dt, controller=None):
+    """The fixed-step engine that keeps `vehicle` carrying `damper` (commanded by
+    `controller`) stable on roads sampled every `dt` [s]: the number of RK4 sub-steps per
+    road sample from `jaxmr.stable_substeps` (needs concrete parameters; call it outside
+    `jit`)."""
+    return stable_substeps(vehicle, damper, dt, controller)
+
+
+def simulate_batch(road_batch, vehicle, damper, controller, engine, *, save=False, mesh=None):
+    """`jaxmr.simulate` of `vehicle` with `damper` and `controller` (or `None`) on every road
+    of `road_batch` (a `Road` with a leading batch axis) with `engine` (from
+    `stable_engine`), vmapped and, with a `mesh` from `jaxmr.parallel.batch_mesh`, sharded
+    over its devices (`jaxmr.parallel.batch_map`; the vehicle, damper and controller reach
+    every shard as replicated inputs, so gradients with respect to them sum over shards).
+
+    `save=False` keeps only the response integrals (the metrics), `True` the time series
+    too. **Returns:** a `SimulationResult` with a leading batch axis. Call it under `jit`.
+    """
 
     def one(road, vehicle, damper, controller):
-        out = simulate(vehicle, damper, road, controller, substeps=substeps, save=False)
-        dtype = out.integrals.dtype
-        return jnp.stack([jnp.asarray(getattr(out, m), dtype=dtype) for m in METRICS])
+        return simulate(vehicle, damper, road, controller, substeps=engine, save=save)
 
-    values = parallel.batch_map(one, mesh)(batch, vehicle, damper, controller)
-    return parallel.replicated(values, mesh)
+    return parallel.batch_map(one, mesh)(road_batch, vehicle, damper, controller)
+
+
+@eqx.filter_jit
+def _metrics(batch, vehicle, damper, controller, engine, mesh):
+    """Batched `Road` → metrics array (batch, len(METRICS)), sharded over `mesh` (or not,
+    when `None`); compiled once per configuration structure."""
+    out = simulate_batch(batch, vehicle, damper, controller, engine, mesh=mesh)
+    values = [getattr(out, m) for m in METRICS]
+    stacked = jnp.stack([jnp.asarray(v, dtype=values[0].dtype) for v in values], axis=-1)
+    return parallel.replicated(stacked, mesh)
+
+
+def default_grid():
+    """The `jaxmr study` road grid: the default `RoadGrid` classes and speeds, 8
+    realisations of 10 s per cell."""
+    return RoadGrid(realisations=8, duration=10.0)
 
 
 def study(
     configurations,
+    grid=None,
     *,
-    classes=("B", "C", "D"),
-    speeds=(10.0, 20.0, 30.0),
-    realisations=8,
-    duration=10.0,
-    dt=1e-3,
-    seed=0,
+    classes=None,
+    speeds=None,
+    realisations=None,
+    duration=None,
+    dt=None,
+    seed=None,
     vehicle=None,
     confidence=0.95,
     sharded=None,
@@ -265,9 +301,11 @@ def study(
     **Arguments:**
     - `configurations`: dict name → `(damper, controller or None)`. Tabulate MR piston
       dampers (`.tabulated()`) first: it is several times faster.
-    - `classes`: ISO 8608 class letters; `speeds`: vehicle speeds [m/s].
-    - `realisations`: random phase sets per cell (class, speed), ≥ 1 (≥ 2 for a spread).
-    - `duration` [s], `dt` [s]: road length and sample step; `seed`: the roads' key.
+    - `grid`: the `RoadGrid` of roads (default `default_grid()`: classes B–D × 10, 20,
+      30 m/s × 8 realisations of 10 s, sampled every 1 ms, seed 0).
+    - `classes` (ISO 8608 letters), `speeds` [m/s], `realisations` (random phase sets per
+      cell, ≥ 1; ≥ 2 for a spread), `duration` [s], `dt` [s], `seed`: each given (not
+      `None`) replaces that field of `grid`.
     - `vehicle`: default `QuarterCar()`.
     - `confidence`: level of the confidence interval of the mean, in (0, 1).
     - `sharded`: shard the road batch over all devices with `jax.shard_map`. `None`
@@ -286,55 +324,33 @@ def study(
             raise ValueError(
                 f"configurations[{name!r}] must be a (damper, controller or None) pair"
             )
-    classes = tuple(classes)
-    if not classes:
-        raise ValueError("classes must name at least one ISO 8608 class")
-    for c in classes:
-        if not isinstance(c, str) or c.strip().upper() not in _roads.ISO8608_CLASSES:
-            raise ValueError(f"classes must be ISO 8608 class letters 'A'…'H'; got {c!r}")
-    classes = tuple(c.strip().upper() for c in classes)
-    speeds = tuple(float(v) for v in speeds)
-    if not speeds or any(not (v > 0 and math.isfinite(v)) for v in speeds):
-        raise ValueError(f"speeds must be a non-empty list of positive speeds (m/s); got {speeds}")
-    if (
-        isinstance(realisations, bool)
-        or not isinstance(realisations, int | np.integer)
-        or (realisations < 1)
-    ):
-        raise ValueError(f"realisations must be a positive integer; got {realisations!r}")
-    realisations = int(realisations)
-    check_positive("duration", duration, unit="s")
-    check_positive("dt", dt, unit="s")
+    grid = (default_grid() if grid is None else grid).updated(
+        classes=classes, speeds=speeds, realisations=realisations, duration=duration, dt=dt,
+        seed=seed,
+    )  # fmt: skip
     if not 0.0 < confidence < 1.0:
         raise ValueError(f"confidence must lie in (0, 1); got {confidence!r}")
     if sharded not in (None, True, False):
         raise ValueError(f"sharded must be None, True or False; got {sharded!r}")
 
     vehicle = QuarterCar() if vehicle is None else vehicle
-    batch = road_batch(classes, speeds, realisations, duration, dt, jax.random.key(seed))
-    n_batch = len(classes) * len(speeds) * realisations
+    batch = grid.roads()
     n_dev = jax.device_count()
     if sharded is None:
-        sharded = n_dev > 1 and n_batch % n_dev == 0
+        sharded = n_dev > 1 and grid.size % n_dev == 0
     mesh = parallel.batch_mesh() if sharded else None
 
-    shape = (len(classes), len(speeds), realisations)
     samples, statistics, substeps = {}, {}, {}
     for name, (damper, controller) in configurations.items():
-        n_sub = stable_substeps(vehicle, damper, dt, controller)
-        values = _metrics(batch, vehicle, damper, controller, n_sub, mesh)
+        engine = stable_engine(vehicle, damper, grid.dt, controller)
+        values = _metrics(batch, vehicle, damper, controller, engine, mesh)
         values = np.asarray(values, dtype=np.float64)
-        samples[name] = {m: values[:, k].reshape(shape) for k, m in enumerate(METRICS)}
+        samples[name] = {m: values[:, k].reshape(grid.shape) for k, m in enumerate(METRICS)}
         statistics[name] = {m: _cell_statistics(samples[name][m], confidence) for m in METRICS}
-        substeps[name] = n_sub
+        substeps[name] = engine
     return StudyResult(
         configurations=tuple(configurations),
-        classes=classes,
-        speeds=speeds,
-        realisations=realisations,
-        duration=float(duration),
-        dt=float(dt),
-        seed=int(seed),
+        grid=grid,
         confidence=float(confidence),
         samples=samples,
         statistics=statistics,
@@ -343,14 +359,22 @@ def study(
     )
 
 
-def default_configurations():
-    """The `jaxmr study` pair: a passive linear damper (1500 N·s/m) and the NDS-MRD
-    (tabulated, 0.01 m/s velocity smoothing as in `jaxmr.design`) with skyhook control."""
-    from . import control
-    from .dampers import DisplacementSensitive, Linear
+def nds_skyhook(velocity_smoothing=0.01):
+    """The reference NDS-MRD (`jaxmr.dampers.DisplacementSensitive`, exact field, two
+    slices per pole) with `velocity_smoothing` [m/s] and its skyhook controller (gain
+    20 A·s/m, at most 2.5 A): `(damper, controller)`, the starting point of the main
+    design job and the MR configuration of `default_configurations`. 0.01 m/s changes the
+    comfort metric by under 1 % against the rig's 2 mm/s and allows a 2.3× larger
+    explicit step."""
+    damper = DisplacementSensitive(velocity_smoothing=velocity_smoothing, slices_per_pole=2)
+    return damper, control.Skyhook(gain=20.0, max_current=2.5)
 
-    nds = DisplacementSensitive(velocity_smoothing=0.01, slices_per_pole=2).tabulated()
+
+def default_configurations():
+    """The `jaxmr study` pair: a passive linear damper (`PASSIVE_DAMPING`) and the NDS-MRD
+    of `nds_skyhook` (tabulated) with its skyhook controller."""
+    nds, skyhook = nds_skyhook()
     return {
-        "passive": (Linear(damping=1500.0), None),
-        "NDS-MRD + skyhook": (nds, control.Skyhook(gain=20.0, max_current=2.5)),
+        "passive": (Linear(damping=PASSIVE_DAMPING), None),
+        "NDS-MRD + skyhook": (nds.tabulated(), skyhook),
     }

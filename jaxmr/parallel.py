@@ -2,10 +2,10 @@ r"""Batch-axis parallelism shared by `jaxmr.montecarlo` and `jaxmr.design`.
 
 Both map one simulation over a batch of roads. `batch_map` is `jax.vmap` of it, optionally
 wrapped in `jax.shard_map` over a one-axis mesh `"batch"` (`batch_mesh`): every device runs
-the vmapped simulation on its slice of the batch. DESIGN.md §8 measured this against the
-alternatives: automatic sharding through `jit` made the forward pass faster but the
+the vmapped simulation on its slice of the batch. Measured against the alternatives on
+forced CPU devices, automatic sharding through `jit` made the forward pass faster but the
 gradient 8× slower, while `shard_map` over the batch axis (`check_vma=False`) made both
-about 3× faster on forced CPU devices. Arguments that every element shares (the vehicle,
+about 3× faster. Arguments that every element shares (the vehicle,
 the damper and controller built from traced design parameters) enter as replicated inputs
 (`PartitionSpec()`), so that the transpose of `shard_map` sums their cotangents over the
 shards; a batch that does not divide among the devices is padded (`pad_batch`) and the
@@ -26,8 +26,7 @@ def batch_mesh(devices=None):
     those of every process in a multi-process run).
 
     The axis type is `AxisType.Auto`, passed explicitly: in jax 0.10 `jax.make_mesh`
-    defaults to explicit axis types, and the batch code here is written for automatic ones
-    (DESIGN.md §8).
+    defaults to explicit axis types, and the batch code here is written for automatic ones.
     """
     devices = jax.devices() if devices is None else list(devices)
     if not devices:

@@ -1,6 +1,7 @@
 """The design layer and the main job: gradients, optimisation, resume, held-out roads, CLI."""
 
 import json
+import math
 
 import equinox as eqx
 import jax
@@ -17,20 +18,70 @@ from .helpers import finite_difference
 @pytest.fixture(scope="module")
 def small():
     """A small problem: one class, one speed, two 1 s realisations (train and held-out)."""
-    return design.default_problem(classes=("C",), speeds=(20.0,), realisations=2, duration=1.0)
+    grid = design.RoadGrid(classes=("C",), speeds=(20.0,), realisations=2, duration=1.0)
+    return design.default_problem(grid)
 
 
 def test_parameters_round_trip_and_bounds(small):
     u = small.init_params
     values = small.to_physical(u)
-    for p in small.parameters:
-        assert float(values[p.name]) == pytest.approx(p.value, rel=1e-9)
-        assert p.low < float(values[p.name]) < p.high
+    pars = small.parameters
+    for k, name in enumerate(pars.names):
+        value = float(getattr(values, name))
+        assert value == pytest.approx(float(small.initial[k]), rel=1e-9)
+        assert float(pars.low[k]) < value < float(pars.high[k])
     np.testing.assert_allclose(small.to_unconstrained(values), u, rtol=1e-9, atol=1e-12)
-    with pytest.raises(ValueError, match="cylinder_gap"):
-        small.to_unconstrained({**values, "cylinder_gap": 5e-3})
-    with pytest.raises(ValueError, match="skyhook_gain"):
-        design.Parameter("skyhook_gain", "A·s/m", 1.0, 60.0, 80.0)
+    np.testing.assert_allclose(small.to_unconstrained(values._asdict()), u, rtol=1e-9)
+    with pytest.raises(ValueError, match=r"cylinder_gap = 0.005 m .*\(0.0008, 0.003\) m"):
+        small.to_unconstrained(values._replace(cylinder_gap=5e-3))
+    with pytest.raises(ValueError, match="skyhook_gain = 80 A·s/m"):
+        small.to_unconstrained(values._replace(skyhook_gain=80.0))
+
+
+def test_cone_angle_is_in_radians_inside():
+    pars = design.nds_parameters()
+    k = pars.names.index("cone_angle")
+    assert pars.units[k] == "rad"
+    assert float(pars.low[k]) == 0.0
+    assert float(pars.high[k]) == pytest.approx(math.radians(2.4), rel=1e-15)
+    assert design.nds_initial_design()[k] == pytest.approx(math.radians(1.56), rel=1e-15)
+    assert design.report.display(math.radians(1.56), "rad") == pytest.approx((1.56, "deg"))
+    assert design.report.display(2e-3, "m") == (2e-3, "m")
+
+
+def test_bounded_parameters_map_is_vectorised_and_checked():
+    pars = design.BoundedParameters.of(a=(0.0, 2.0, "m"), b=(-1.0, 1.0, "N"))
+    u = jnp.array([0.0, 1.0])
+    p = pars.to_physical(u)
+    assert float(p.a) == pytest.approx(1.0)
+    assert float(p.b) == pytest.approx(2 * float(jax.nn.sigmoid(1.0)) - 1)
+    batch = jax.vmap(pars.physical_vector)(jnp.stack([u, -u]))
+    assert batch.shape == (2, 2)
+    np.testing.assert_allclose(jax.jacfwd(pars.physical_vector)(u),
+                               np.diag(pars.derivative(u)), rtol=1e-14)  # fmt: skip
+    np.testing.assert_allclose(pars.to_unconstrained(p), u, atol=1e-12)
+    np.testing.assert_allclose(pars.to_unconstrained([1.0, 0.0]), [0.0, 0.0], atol=1e-15)
+    with pytest.raises(ValueError, match=r"b = 1 N is outside its bounds \(-1, 1\) N"):
+        pars.to_unconstrained({"a": 1.0, "b": 1.0})
+    with pytest.raises(ValueError, match="missing"):
+        pars.to_unconstrained({"a": 1.0})
+    with pytest.raises(ValueError, match="low < high"):
+        design.BoundedParameters.of(a=(1.0, 1.0, "m"))
+    with pytest.raises(ValueError, match="identifiers"):
+        design.BoundedParameters.of(**{"not a name": (0.0, 1.0, "m")})
+
+
+def test_default_problem_trains_on_the_road_grid(small):
+    grid = design.RoadGrid(classes=("C",), speeds=(20.0,), realisations=2, duration=1.0)
+    # one default road set: the design's and the study's grids share classes and speeds
+    study = mr.montecarlo.default_grid()
+    assert (study.classes, study.speeds) == (design.RoadGrid().classes, design.RoadGrid().speeds)
+    train, held = grid.roads(), grid.roads(jax.random.key(grid.seed + 1))
+    np.testing.assert_array_equal(small.roads.height, train.height)
+    np.testing.assert_array_equal(small.heldout_roads.height, held.height)
+    assert small.roads.t.shape[0] == grid.size == 2
+    with pytest.raises(ValueError, match="realisations"):
+        design.RoadGrid(realisations=0)
 
 
 def test_loss_gradient_matches_finite_differences_along_random_directions(small):
@@ -96,28 +147,27 @@ def test_sensitivities_are_normalised_gradients(small):
     assert sens["on_force"]["max_current"] > 0
     # Cross-check one entry against a finite difference in physical units.
     values = small.to_physical(small.init_params)
-    h = 1e-6 * float(values["cylinder_gap"])
+    h = 1e-6 * float(values.cylinder_gap)
 
     comfort = eqx.filter_jit(lambda uu: small.comfort(uu))
 
     def comfort_at(gap):
-        return float(comfort(small.to_unconstrained({**values, "cylinder_gap": gap})))
+        return float(comfort(small.to_unconstrained(values._replace(cylinder_gap=gap))))
 
-    g0 = float(values["cylinder_gap"])
+    g0 = float(values.cylinder_gap)
     fd = (comfort_at(g0 + h) - comfort_at(g0 - h)) / (2 * h) * g0 / comfort_at(g0)
     assert sens["comfort"]["cylinder_gap"] == pytest.approx(fd, rel=1e-3, abs=1e-6)
 
 
 def test_design_smoothing_changes_comfort_by_under_one_percent():
-    roads = design.road_batch(("B",), (10.0,), 1, 2.0, 1e-3, jax.random.key(0))
-    car, sky = mr.QuarterCar(), mr.control.Skyhook(gain=20.0, max_current=2.5)
+    roads = design.RoadGrid(classes=("B",), speeds=(10.0,), duration=2.0).roads()
+    car = mr.QuarterCar()
     values = []
     for vs in (0.002, 0.01):
-        d = mr.dampers.DisplacementSensitive(velocity_smoothing=vs, slices_per_pole=2)
+        d, sky = mr.montecarlo.nds_skyhook(velocity_smoothing=vs)
         d = d.tabulated(n_travel=17, n_current=9)
-        n = mr.stable_substeps(car, d, 1e-3, sky)
-        run = jax.vmap(lambda r, d=d, n=n: mr.simulate(car, d, r, sky, substeps=n, save=False))
-        out = eqx.filter_jit(run)(roads)
+        engine = mr.montecarlo.stable_engine(car, d, 1e-3, sky)
+        out = eqx.filter_jit(mr.montecarlo.simulate_batch)(roads, car, d, sky, engine)
         values.append(float(out.weighted_rms_acceleration[0]))
     assert values[1] == pytest.approx(values[0], rel=0.01)
 
@@ -139,7 +189,13 @@ def test_cli_quick_run_writes_every_file(tmp_path):
              "optimised NDS-MRD + skyhook"}  # fmt: skip
     assert set(rep["heldout"]) == names
     d = json.loads((out / "design.json").read_text())
-    assert d["parameters"]["cone_angle"]["unit"] == "deg"
+    cone = d["parameters"]["cone_angle"]
+    assert cone["unit"] == "deg" and cone["si_unit"] == "rad"
+    assert cone["value"] == pytest.approx(math.degrees(cone["si_value"]), rel=1e-12)
+    assert cone["bounds"] == pytest.approx([0.0, 2.4])
+    assert d["parameters"]["cylinder_gap"]["unit"] == "m"
+    text = (out / "report.txt").read_text()
+    assert "cone_angle" in text and "deg" in text and "on_force" in text
     assert len((out / "history.csv").read_text().strip().splitlines()) == 3
 
 

@@ -13,9 +13,9 @@ import pytest
 from scipy import stats
 
 import jaxmr
-from jaxmr import control, montecarlo
-from jaxmr.dampers import DisplacementSensitive, Linear
-from jaxmr.design import road_batch
+from jaxmr import montecarlo
+from jaxmr.dampers import Linear
+from jaxmr.road_grid import RoadGrid
 
 from .helpers import forced_cpu_devices_env
 
@@ -28,12 +28,10 @@ DT = 1e-3
 
 @pytest.fixture(scope="module")
 def configurations():
-    nds = DisplacementSensitive(velocity_smoothing=0.01, slices_per_pole=2).tabulated(
-        n_travel=9, n_current=6
-    )
+    nds, skyhook = montecarlo.nds_skyhook()
     return {
-        "passive": (Linear(damping=1500.0), None),
-        "nds": (nds, control.Skyhook(gain=20.0, max_current=2.5)),
+        "passive": (Linear(damping=montecarlo.PASSIVE_DAMPING), None),
+        "nds": (nds.tabulated(n_travel=9, n_current=6), skyhook),
     }
 
 
@@ -45,7 +43,9 @@ def result(configurations):
 
 def test_statistics_match_direct_simulation(result, configurations):
     vehicle = jaxmr.QuarterCar()
-    batch = road_batch(CLASSES, SPEEDS, R, DURATION, DT, jax.random.key(3))
+    assert result.grid == RoadGrid(CLASSES, SPEEDS, R, DURATION, DT, seed=3)
+    assert (result.classes, result.speeds, result.realisations) == (CLASSES, SPEEDS, R)
+    batch = result.grid.roads()
     for name, (damper, ctrl) in configurations.items():
         n_sub = result.substeps[name]
         assert n_sub == jaxmr.stable_substeps(vehicle, damper, DT, ctrl)
@@ -104,12 +104,23 @@ def test_realisations_needed(result):
         ({"dt": -1e-3}, "dt"),
         ({"confidence": 1.0}, "confidence"),
         ({"sharded": "yes"}, "sharded"),
+        ({"seed": 1.5}, "seed"),
     ],
 )
 def test_bad_arguments(kwargs, name):
     cfg = {"passive": (Linear(damping=1500.0), None)}
     with pytest.raises(ValueError, match=name):
         jaxmr.study(cfg, **kwargs)
+
+
+def test_grid_arguments_replace_fields_of_the_grid():
+    grid = RoadGrid(classes=("c ",), speeds=(20,), realisations=2, duration=1.0)
+    assert grid.classes == ("C",) and grid.speeds == (20.0,) and grid.shape == (1, 1, 2)
+    assert grid.updated(realisations=None, seed=4) == RoadGrid(("C",), (20.0,), 2, 1.0, seed=4)
+    assert montecarlo.default_grid() == RoadGrid(realisations=8, duration=10.0)
+    roads = grid.roads()
+    assert roads.height.shape == (2, 1001)
+    np.testing.assert_allclose(roads.speed, [20.0, 20.0])
 
 
 def test_bad_configurations():

@@ -185,8 +185,8 @@ def test_sharded_simulation_loss_and_gradient_match_unsharded():
 # gradient; the sharded one also checks the gradient against a central difference.
 _DESIGN = _HEADER + textwrap.dedent(
     """
-    problem = design.default_problem(classes=("C",), speeds=(10.0, 25.0), realisations=3,
-                                     duration=0.5, sharded=None if mode == "sharded" else False)
+    grid = design.RoadGrid(classes=("C",), speeds=(10.0, 25.0), realisations=3, duration=0.5)
+    problem = design.default_problem(grid, sharded=None if mode == "sharded" else False)
     assert problem.sharded == (mode == "sharded")
     assert problem.roads.t.shape[0] == 6
     n = problem.init_params.shape[0]

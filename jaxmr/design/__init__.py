@@ -1,0 +1,31 @@
+"""Gradient-based design: bounded parameters, design problems, optimisation, reports.
+
+- `problem`: `BoundedParameters` (the sigmoid map between unconstrained numbers and bounded
+  physical parameters), `System`, `AbstractDesignProblem` (build, objective, constraints;
+  the loss, evaluation and sensitivities).
+- `nds`: the main job's problem, the NDS-MRD with skyhook on a quarter car
+  (`default_problem()`, `NDSProblem`, `Limits`).
+- `optimize`: `optimize`, `loss_and_grad`, checkpoints and exact resume.
+- `report`: the held-out comparison, tables and figures of a run (`write_report`).
+
+```python
+problem = jaxmr.design.default_problem()
+loss, grad = jax.value_and_grad(problem.loss)(problem.init_params)
+result = jaxmr.design.optimize(problem, steps=20)
+```
+"""
+
+from ..road_grid import RoadGrid as RoadGrid
+from . import report as report
+from .nds import Limits as Limits
+from .nds import NDSProblem as NDSProblem
+from .nds import default_problem as default_problem
+from .nds import nds_initial_design as nds_initial_design
+from .nds import nds_parameters as nds_parameters
+from .optimize import OptimizeResult as OptimizeResult
+from .optimize import default_optimizer as default_optimizer
+from .optimize import loss_and_grad as loss_and_grad
+from .optimize import optimize as optimize
+from .problem import AbstractDesignProblem as AbstractDesignProblem
+from .problem import BoundedParameters as BoundedParameters
+from .problem import System as System

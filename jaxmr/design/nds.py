@@ -1,0 +1,277 @@
+r"""The main job's design problem: the NDS-MRD and its skyhook controller on a quarter car.
+
+A passenger quarter car (`jaxmr.QuarterCar()`) with the displacement-sensitive MR damper of
+seed 000 (`jaxmr.dampers.DisplacementSensitive`, its field tabulated for the simulation)
+commanded by a smoothed skyhook controller, designed for the expected ISO 2631-1
+Wk-weighted RMS sprung acceleration over random ISO 8608 roads (`jaxmr.road_grid.RoadGrid`,
+by default classes B–D at 10, 20 and 30 m/s), subject to road holding, stroke, force-window,
+fluid-saturation, coil-power and coil-fill limits (`Limits`). `default_problem()` builds it;
+`jaxmr design` optimises it.
+
+The seven design parameters (`nds_parameters`), SI units, angles in radians:
+
+| name | unit | bounds | initial |
+|---|---|---|---|
+| `cylinder_gap` | m | 0.8–3.0 mm | 1.97 mm |
+| `cone_angle` | rad | 0–2.4° | 1.56° |
+| `pole_length` | m | 4–10 mm | 6 mm |
+| `piston_radius` | m | 18–26 mm | 22 mm |
+| `wire_diameter` | m | 0.25–0.8 mm | 0.384 mm |
+| `skyhook_gain` | A·s/m | 1–60 | 20 |
+| `max_current` | A | 0.5–3 | 2.5 |
+"""
+
+import math
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+
+from .. import control
+from .._fields import (
+    AbstractModel,
+    FloatLike,
+    as_float_array,
+    nonnegative,
+    positive,
+    unit_interval,
+)
+from ..dampers import Linear, MixedMode
+from ..dampers.base import AbstractDamper
+from ..montecarlo import PASSIVE_DAMPING, nds_skyhook, stable_engine
+from ..road_grid import RoadGrid
+from ..roads import Road
+from ..vehicles import AbstractVehicle, QuarterCar
+from .problem import AbstractDesignProblem, BoundedParameters, System, with_reference_comfort
+
+
+def nds_parameters():
+    """The NDS-MRD design parameters: bounds and units (module docstring)."""
+    return BoundedParameters.of(
+        cylinder_gap=(0.8e-3, 3.0e-3, "m"),
+        cone_angle=(0.0, math.radians(2.4), "rad"),
+        pole_length=(4e-3, 10e-3, "m"),
+        piston_radius=(18e-3, 26e-3, "m"),
+        wire_diameter=(0.25e-3, 0.8e-3, "m"),
+        skyhook_gain=(1.0, 60.0, "A·s/m"),
+        max_current=(0.5, 3.0, "A"),
+    )
+
+
+def nds_initial_design():
+    """The initial NDS-MRD design (the calibrated reference and its skyhook), physical
+    values in the order of `nds_parameters`."""
+    return (1.97e-3, math.radians(1.56), 6e-3, 22e-3, 0.384e-3, 20.0, 2.5)
+
+
+class Limits(AbstractModel):
+    """Constraint limits of the NDS-MRD problem (each reported as a normalised violation).
+
+    - `tyre_load_ratio` [-]: RMS dynamic tyre load / static load, averaged over the roads,
+      ≤ this (road holding; the roughest roads at speed exceed 1/3 with any damper).
+    - `stroke` [m]: half stroke; 3 × RMS travel (a 3σ peak), averaged over the roads, ≤ it.
+    - `reference_velocity` [m/s], `max_off_force`, `min_on_force` [N]: the force window at
+      the stroke centre (seed 004 designs for 826–2150 N at 0.5 m/s; here the off-state
+      force must stay below `max_off_force` and the on-state force at I_max reach
+      `min_on_force`).
+    - `fluid_saturation` [T]: mean gap B at I_max at the stroke end ≤ it (beyond the yield
+      law's fitted range the fluid gives no more force).
+    - `max_power` [W]: coil power R I_max² ≤ it.
+    - `max_fill` [-]: the coil's copper fill ≤ this (the winding fits the window).
+    """
+
+    tyre_load_ratio: FloatLike = positive(0.45, "-")
+    stroke: FloatLike = positive(0.06, "m")
+    reference_velocity: FloatLike = positive(0.5, "m/s")
+    max_off_force: FloatLike = positive(826.0, "N")
+    min_on_force: FloatLike = positive(800.0, "N")
+    fluid_saturation: FloatLike = positive(1.0, "T")
+    max_power: FloatLike = positive(40.0, "W")
+    max_fill: FloatLike = unit_interval(0.6, "-", open_low=True)
+
+
+class NDSProblem(AbstractDesignProblem):
+    """The NDS-MRD + skyhook design problem (module docstring; `AbstractDesignProblem`).
+
+    **Fields:** `parameters`, `initial` (physical, `(n,)`), `vehicle`, `base_damper` (the
+    reference NDS-MRD whose geometry the design edits), `base_controller` (its skyhook),
+    `roads`, `heldout_roads`, `engine` (static), `limits` (`Limits`), `penalty` μ [-],
+    `violation_smoothing` [-], `reference_comfort` J₀ [m/s²], `table_size` (static: the
+    field table's travel × current sizes), `current_limit` [A] (static: the field table's
+    upper current, at least the `max_current` bound), `sharded` (static).
+    """
+
+    parameters: BoundedParameters
+    initial: FloatLike = eqx.field(converter=as_float_array)
+    vehicle: AbstractVehicle
+    base_damper: AbstractDamper
+    base_controller: control.AbstractController
+    roads: Road
+    heldout_roads: Road
+    engine: int = eqx.field(static=True)
+    limits: Limits = eqx.field(default_factory=Limits)
+    penalty: FloatLike = nonnegative(30.0, "-")
+    violation_smoothing: FloatLike = positive(0.01, "-")
+    reference_comfort: FloatLike = positive(1.0, "m/s²")
+    table_size: tuple = eqx.field(static=True, default=(17, 9))
+    current_limit: float = eqx.field(static=True, default=3.0)
+    sharded: bool = eqx.field(static=True, default=False)
+
+    def __check_init__(self):
+        if self.initial.shape != (len(self.parameters),):
+            raise ValueError(
+                f"initial must hold one value per parameter ({len(self.parameters)}); got "
+                f"shape {self.initial.shape}"
+            )
+        k = self.parameters.names.index("max_current")
+        high = float(self.parameters.high[k])
+        if self.current_limit < high:
+            raise ValueError(
+                f"current_limit must be at least the max_current bound ({high:g} A); got "
+                f"{self.current_limit:g} A"
+            )
+
+    # --- the system of a design --------------------------------------------------------
+
+    def _damper(self, p):
+        """The NDS-MRD of the design `p`, its field exact. The core radius scales with the
+        piston radius (the reference ratio, which keeps the steel's flux capacity in
+        proportion to the pole area), the rod is fixed, the cone keeps its zone layout;
+        the coil fills the window between core and pole tips."""
+        base = self.base_damper
+        ratio = base.core_radius / base.piston_radius
+        profile = eqx.tree_at(
+            lambda g: (g.cylinder_gap, g.cone_angle),
+            base.gap_profile,
+            (p.cylinder_gap, p.cone_angle),
+        )
+        return eqx.tree_at(
+            lambda d: (d.gap_profile, d.pole_length, d.piston_radius, d.core_radius,
+                       d.wire_diameter),
+            base,
+            (profile, p.pole_length, p.piston_radius, ratio * p.piston_radius,
+             p.wire_diameter),
+        )  # fmt: skip
+
+    def _controller(self, p):
+        """The skyhook controller of the design `p`."""
+        return eqx.tree_at(
+            lambda c: (c.gain, c.max_current), self.base_controller, (p.skyhook_gain, p.max_current)
+        )
+
+    def _tabulated(self, damper):
+        n_travel, n_current = self.table_size
+        return damper.tabulated(current_limit=self.current_limit, n_travel=n_travel,
+                                n_current=n_current)  # fmt: skip
+
+    def build(self, p):
+        """The quarter car with the design's NDS-MRD (field tabulated) and skyhook."""
+        return System(self.vehicle, self._tabulated(self._damper(p)), self._controller(p))
+
+    def _force_window(self, damper, current):
+        """(off-state, on-state at `current` [A]) force [N] at the stroke centre and
+        `limits.reference_velocity`."""
+        v = self.limits.reference_velocity
+        f_off = damper.field_force(0.0, v, 0.0) + damper.friction(v)
+        f_on = damper.field_force(0.0, v, current) + damper.friction(v)
+        return f_off, f_on
+
+    # --- objective, constraints and reported quantities ----------------------------------
+
+    def objective(self, p, system, responses):
+        """Expected Wk-weighted RMS sprung acceleration over the road batch [m/s²]."""
+        return jnp.mean(responses.weighted_rms_acceleration)
+
+    def constraints(self, p, system, responses):
+        """Normalised constraints (`Limits`): tyre load, travel, off- and on-state force,
+        fluid saturation at the stroke end, coil power and fill."""
+        lim = self.limits
+        damper = system.damper
+        f_off, f_on = self._force_window(damper, p.max_current)
+        coil = damper.coil
+        end = self.base_damper.gap_profile.stroke_half_length - 0.5 * damper.piston_length
+        b_end = jnp.mean(damper.pole_flux_density(end, p.max_current))
+        return {
+            "tyre_load": jnp.mean(responses.tyre_load_ratio) / lim.tyre_load_ratio - 1.0,
+            "travel": jnp.mean(3.0 * responses.travel_rms) / lim.stroke - 1.0,
+            "off_force": f_off / lim.max_off_force - 1.0,
+            "on_force": 1.0 - f_on / lim.min_on_force,
+            "fluid_saturation": b_end / lim.fluid_saturation - 1.0,
+            "coil_power": coil.power(p.max_current) / lim.max_power - 1.0,
+            "coil_fill": coil.fill_factor / lim.max_fill - 1.0,
+        }
+
+    def design_quantities(self, p):
+        """The on-state force [N] of the force window, through the exact circuit solve."""
+        return {"on_force": self._force_window(self._damper(p), p.max_current)[1]}
+
+    def describe(self, p, system):
+        """Turns, coil resistance and power at I_max, end gap, core radius, piston area."""
+        damper = system.damper
+        profile = damper.gap_profile
+        return {
+            "turns": float(damper.turns),
+            "coil_resistance_ohm": float(damper.coil.resistance),
+            "coil_power_at_max_current_W": float(damper.coil.power(p.max_current)),
+            "end_gap_m": float(profile.gap(profile.stroke_half_length)),
+            "core_radius_m": float(damper.core_radius),
+            "piston_area_m2": float(damper.piston_area),
+        }
+
+    def comparisons(self, u):
+        """A passive damper (`PASSIVE_DAMPING`), a conventional (constant-gap) MR damper
+        with the initial skyhook, and the initial and the design `u`'s NDS-MRD with
+        skyhook."""
+        initial, design = self.system(self.init_params), self.system(u)
+        n_travel, n_current = self.table_size
+        conventional = MixedMode(
+            velocity_smoothing=self.base_damper.velocity_smoothing, slices_per_pole=2
+        ).tabulated(n_travel=n_travel, n_current=n_current)
+        passive = Linear(damping=PASSIVE_DAMPING)
+        dt = self.heldout_roads.dt
+        return {
+            "passive": (System(self.vehicle, passive, None),
+                        stable_engine(self.vehicle, passive, dt)),
+            "conventional MR + skyhook": (
+                System(self.vehicle, conventional, initial.controller), self.engine),
+            "initial NDS-MRD + skyhook": (initial, self.engine),
+            "optimised NDS-MRD + skyhook": (design, self.engine),
+        }  # fmt: skip
+
+
+def default_problem(grid=None, *, limits=None, penalty=30.0, velocity_smoothing=0.01,
+                    sharded=None):  # fmt: skip
+    """The main job's problem: NDS-MRD + smoothed skyhook on a passenger quarter car.
+
+    **Arguments:**
+    - `grid`: the training `RoadGrid` (default `RoadGrid()`: classes B–D × 10, 20, 30 m/s,
+      one 3 s road per cell, 1 ms samples, seed 0). The held-out roads are the same grid
+      with other random phases (key `seed + 1`).
+    - `limits`: the `Limits` (default `Limits()`); `penalty` μ [-].
+    - `velocity_smoothing` [m/s] of the damper in the simulation (`montecarlo.nds_skyhook`).
+    - `sharded`: shard the road batch of the loss and its gradient over all devices; `None`
+      shards when `jax.device_count() > 1`.
+
+    **Returns:** an `NDSProblem` whose `reference_comfort` is the initial design's comfort.
+    """
+    grid = RoadGrid() if grid is None else grid
+    if sharded not in (None, True, False):
+        raise ValueError(f"sharded must be None, True or False; got {sharded!r}")
+    if sharded is None:
+        sharded = jax.device_count() > 1
+    vehicle = QuarterCar()
+    damper, controller = nds_skyhook(velocity_smoothing)
+    problem = NDSProblem(
+        parameters=nds_parameters(),
+        initial=nds_initial_design(),
+        vehicle=vehicle,
+        base_damper=damper,
+        base_controller=controller,
+        roads=grid.roads(),
+        heldout_roads=grid.roads(jax.random.key(grid.seed + 1)),
+        limits=Limits() if limits is None else limits,
+        engine=stable_engine(vehicle, damper, grid.dt, controller),
+        penalty=penalty,
+        sharded=bool(sharded),
+    )
+    return with_reference_comfort(problem)

@@ -1,0 +1,156 @@
+"""Gradient-based optimisation of a design problem, with checkpoints and exact resume.
+
+`optimize` runs an optax optimiser (Adam by default, `default_optimizer`) on the
+unconstrained parameters of a design problem (`jaxmr.design.AbstractDesignProblem`), shows
+a progress bar with the loss and the worst constraint violation, returns the history, and
+writes a checkpoint every few steps from which an interrupted run resumes to the same
+result, to the last bit, as an uninterrupted one.
+"""
+
+import json
+import math
+import pathlib
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+import numpy as np
+import optax
+
+
+class OptimizeResult(eqx.Module):
+    """`optimize`'s result: final unconstrained `params`, physical `design` (dict name →
+    float, SI units: angles in radians), the per-step `history` (dict of lists: loss,
+    comfort, worst violation, each constraint as `g_<name>`, evaluated at the parameters
+    each step started from), `final` (the same record at the final parameters) and `steps`
+    taken."""
+
+    params: jnp.ndarray
+    design: dict = eqx.field(static=True)
+    history: dict = eqx.field(static=True)
+    final: dict = eqx.field(static=True)
+    steps: int = eqx.field(static=True)
+
+
+def default_optimizer(learning_rate=0.08):
+    """Adam with `learning_rate` in the unconstrained space (where a unit step moves a
+    parameter across about a quarter of its range)."""
+    return optax.adam(learning_rate)
+
+
+def _checkpoint_write(path, step, params, opt_state, history):
+    leaves = jax.tree_util.tree_leaves(opt_state)
+    arrays = {f"opt_{k}": np.asarray(x) for k, x in enumerate(leaves)}
+    tmp = path.with_suffix(".tmp.npz")
+    np.savez(tmp, step=step, params=np.asarray(params), history=json.dumps(history), **arrays)
+    tmp.replace(path)
+
+
+def _checkpoint_read(path, opt_state):
+    data = np.load(path, allow_pickle=False)
+    leaves, treedef = jax.tree_util.tree_flatten(opt_state)
+    restored = [jnp.asarray(data[f"opt_{k}"]) for k in range(len(leaves))]
+    history = json.loads(str(data["history"]))
+    return (int(data["step"]), jnp.asarray(data["params"]),
+            jax.tree_util.tree_unflatten(treedef, restored), history)  # fmt: skip
+
+
+@eqx.filter_jit
+def loss_and_grad(problem, params):
+    """(loss, objective, constraints, ∇loss) of `problem` at `params`, compiled once per
+    problem structure (its float fields, `penalty` included, are traced). With
+    `problem.sharded` the gradient is sharded like the loss: it differentiates
+    `problem.parts` through the `shard_map` of `problem.evaluate`."""
+
+    def f(u):
+        j, g, loss = problem.parts(u)
+        return loss, (j, g)
+
+    (loss, (j, g)), grad = jax.value_and_grad(f, has_aux=True)(params)
+    return loss, j, g, grad
+
+
+def _step(problem, optimizer, params, opt_state):
+    """One optimiser step: the compiled loss and gradient, then the optax update."""
+    loss, j, g, grad = loss_and_grad(problem, params)
+    # optax mixes its integer step count with floats; allow that under strict promotion.
+    with jax.numpy_dtype_promotion("standard"):
+        updates, opt_state = optimizer.update(grad, opt_state, params)
+        params = optax.apply_updates(params, updates)
+    return params, opt_state, loss, j, g
+
+
+def _record(step, loss, j, g):
+    """The history record of one step (floats); stops on a non-finite loss."""
+    loss = float(loss)
+    if not math.isfinite(loss):
+        raise FloatingPointError(
+            f"the loss became {loss} at step {step}; lower the learning rate or tighten the "
+            f"parameter bounds (last finite design kept in the checkpoint)"
+        )
+    worst = max(float(v) for v in g.values())
+    record = {"step": step, "loss": loss, "comfort": float(j), "worst_violation": worst}
+    record.update({f"g_{name}": float(v) for name, v in g.items()})
+    return record
+
+
+def optimize(
+    problem,
+    optimizer=None,
+    steps=60,
+    *,
+    checkpoint=None,
+    checkpoint_every=5,
+    resume=False,
+    progress=True,
+    callback=None,
+):
+    """Minimise `problem.loss` with an optax optimiser from `problem.init_params`.
+
+    **Arguments:**
+    - `problem`: a `jaxmr.design.AbstractDesignProblem`.
+    - `optimizer`: an `optax.GradientTransformation`; default `default_optimizer()`.
+    - `steps`: total number of optimiser steps.
+    - `checkpoint`: a file path (`.npz`); written every `checkpoint_every` steps and at the
+      end, atomically. With `resume=True` and an existing checkpoint the run continues from
+      it and reaches the same result as an uninterrupted run.
+    - `progress`: show a tqdm bar with the loss and the worst violation.
+    - `callback(step, params, record)`: called after each step (e.g. to stop early).
+
+    **Returns:** an `OptimizeResult`.
+    """
+    optimizer = default_optimizer() if optimizer is None else optimizer
+    params = problem.init_params
+    opt_state = optimizer.init(params)
+    history = {"step": [], "loss": [], "comfort": [], "worst_violation": []}
+    start = 0
+    path = None if checkpoint is None else pathlib.Path(checkpoint)
+    if path is not None and resume and path.exists():
+        start, params, opt_state, history = _checkpoint_read(path, opt_state)
+
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=steps, initial=start, desc="jaxmr design", unit="step")
+
+    for k in range(start, steps):
+        new_params, new_state, loss, j, g = _step(problem, optimizer, params, opt_state)
+        record = _record(k + 1, loss, j, g)
+        params, opt_state = new_params, new_state
+        for name, v in record.items():
+            history.setdefault(name, []).append(v)
+        if bar is not None:
+            bar.set_postfix(loss=f"{record['loss']:.4f}", comfort=f"{record['comfort']:.4f}",
+                            worst=f"{record['worst_violation']:+.3f}")  # fmt: skip
+            bar.update(1)
+        if path is not None and ((k + 1) % checkpoint_every == 0 or k + 1 == steps):
+            _checkpoint_write(path, k + 1, params, opt_state, history)
+        if callback is not None:
+            callback(k + 1, params, record)
+    if bar is not None:
+        bar.close()
+    final = _record(steps, *loss_and_grad(problem, params)[:3])
+    design = {n: float(v) for n, v in problem.to_physical(params)._asdict().items()}
+    return OptimizeResult(params=params, design=design, history=history, final=final,
+                          steps=steps)  # fmt: skip

@@ -1,0 +1,269 @@
+"""The report of a design run: comparison on held-out roads, tables, figures.
+
+`compare` evaluates the configurations a problem compares (`comparisons`; for the main job
+a passive damper, a conventional constant-gap MR damper with skyhook, the initial and the
+optimised NDS-MRD with skyhook) on the problem's held-out roads (random phases the
+optimiser never saw). `write_report` writes the design, the history, the comparison, the
+sensitivities and the figures into a folder and returns the text report.
+
+Values are SI inside; tables and `design.json` show angles in degrees (`display`), and
+say so in their units.
+"""
+
+import csv
+import json
+import math
+import pathlib
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from .. import rig
+from ..montecarlo import simulate_batch
+
+METRICS = (
+    ("comfort_wk_rms", "Wk RMS sprung acc. [m/s²]"),
+    ("vdv", "VDV [m/s^1.75]"),
+    ("tyre_load_ratio", "RMS dyn. tyre load / static [-]"),
+    ("travel_rms", "RMS travel [mm]"),
+    ("peak_force", "peak damper force [N]"),
+)
+
+
+def display(value, unit):
+    """(value, unit) as a person reads it: radians as degrees, anything else unchanged."""
+    if unit == "rad":
+        return math.degrees(float(value)), "deg"
+    return float(value), unit
+
+
+def compare(problem, params, road_batch=None):
+    """Metrics of every configuration of `problem.comparisons(params)` on `road_batch`
+    (default: the held-out roads).
+
+    **Returns:** (`table`: name → metric → mean over roads (peak force: the maximum), in the
+    units of `METRICS`; `series`: name → the saved `SimulationResult` batch).
+    """
+    road_batch = problem.heldout_roads if road_batch is None else road_batch
+    run = eqx.filter_jit(simulate_batch)
+    table, series = {}, {}
+    for name, (system, engine) in problem.comparisons(params).items():
+        out = run(road_batch, system.vehicle, system.damper, system.controller, engine,
+                  save=True)  # fmt: skip
+        series[name] = out
+        table[name] = {
+            "comfort_wk_rms": float(jnp.mean(out.weighted_rms_acceleration)),
+            "vdv": float(jnp.mean(out.vdv)),
+            "tyre_load_ratio": float(jnp.mean(out.tyre_load_ratio)),
+            "travel_rms": 1e3 * float(jnp.mean(out.travel_rms)),
+            "peak_force": float(jnp.max(jnp.abs(out.damper_force))),
+        }
+    return table, series
+
+
+def format_table(table):
+    """The comparison as a fixed-width text table."""
+    names = list(table)
+    width = max(len(n) for n in names) + 2
+    head = f"{'configuration':<{width}}" + "".join(f"{label:>34}" for _, label in METRICS)
+    lines = [head, "-" * len(head)]
+    for n in names:
+        lines.append(f"{n:<{width}}" + "".join(f"{table[n][k]:>34.4g}" for k, _ in METRICS))
+    return "\n".join(lines)
+
+
+def format_design(problem, params):
+    """The initial and the design `params` side by side, with bounds (display units)."""
+    pars = problem.parameters
+    initial, final = (problem.to_physical(u) for u in (problem.init_params, params))
+    lines = [f"{'parameter':<16}{'initial':>12}{'optimised':>12}{'low':>12}{'high':>12}  unit",
+             "-" * 72]  # fmt: skip
+    for k, name in enumerate(pars.names):
+        row = (getattr(initial, name), getattr(final, name), pars.low[k], pars.high[k])
+        shown = [display(v, pars.units[k]) for v in row]
+        cells = "".join(f"{value:>12.5g}" for value, _ in shown)
+        lines.append(f"{name:<16}{cells}  {shown[0][1]}")
+    return "\n".join(lines)
+
+
+def format_sensitivities(sensitivities):
+    """The normalised sensitivities (dJ/dp)·p/J as a text table, one column per quantity."""
+    keys = list(sensitivities)
+    names = list(sensitivities[keys[0]])
+    lines = [f"{'parameter':<16}" + "".join(f"{k:>14}" for k in keys)]
+    for n in names:
+        lines.append(f"{n:<16}" + "".join(f"{sensitivities[k][n]:>14.4f}" for k in keys))
+    return "\n".join(lines)
+
+
+def design_summary(problem, params):
+    """The design (display units; angles also in radians) with derived quantities and the
+    bounds (JSON-ready dict)."""
+    pars = problem.parameters
+    p = problem.to_physical(params)
+    entries = {}
+    for k, name in enumerate(pars.names):
+        unit = pars.units[k]
+        value, shown = display(getattr(p, name), unit)
+        entry = {"value": value, "unit": shown,
+                 "bounds": [display(pars.low[k], unit)[0], display(pars.high[k], unit)[0]]}
+        if shown != unit:
+            entry.update(si_value=float(getattr(p, name)), si_unit=unit)
+        entries[name] = entry  # fmt: skip
+    return {"parameters": entries, "derived": problem.describe(p, problem.build(p))}
+
+
+def _welch(x, dt, segment=1024):
+    """Averaged periodogram (Hann, 50 % overlap) of each row of `x` [unit²/Hz]."""
+    x = np.atleast_2d(np.asarray(x, dtype=float))
+    seg = min(segment, x.shape[-1])
+    step = seg // 2
+    win = np.hanning(seg)
+    scale = 1.0 / (np.sum(win**2) / dt)
+    starts = range(0, x.shape[-1] - seg + 1, step)
+    spec = [np.abs(np.fft.rfft(win * (r[s : s + seg] - np.mean(r[s : s + seg])))) ** 2
+            for r in x for s in starts]  # fmt: skip
+    psd = 2.0 * scale * np.mean(spec, axis=0)
+    return np.fft.rfftfreq(seg, dt), psd
+
+
+def _figure(nrows=1, ncols=1, figsize=(6, 4.2)):
+    """A Matplotlib figure with its own Agg canvas (no pyplot, no global backend) and its
+    axes."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=figsize)
+    FigureCanvasAgg(fig)
+    return fig, fig.subplots(nrows, ncols)
+
+
+def figures(problem, result, series, out_dir, sensitivities=None):
+    """Write the run's figures (PNG) into `out_dir`; returns their paths."""
+    out_dir = pathlib.Path(out_dir)
+    paths = []
+
+    def save(fig, name):
+        p = out_dir / name
+        fig.tight_layout()
+        fig.savefig(p, dpi=110)
+        paths.append(p)
+
+    h = result.history
+    fig, ax = _figure(1, 2, figsize=(10, 3.6))
+    ax[0].plot(h["step"], h["loss"], label="loss")
+    ax[0].plot(h["step"], np.array(h["comfort"]) / float(problem.reference_comfort),
+               label="comfort / initial")  # fmt: skip
+    ax[0].set_xlabel("step")
+    ax[0].legend()
+    ax[1].plot(h["step"], h["worst_violation"])
+    ax[1].axhline(0.0, color="k", lw=0.8)
+    ax[1].set_xlabel("step")
+    ax[1].set_ylabel("worst normalised violation")
+    save(fig, "loss_history.png")
+
+    designs = {"initial": problem.init_params, "optimised": result.params}
+    z = jnp.linspace(-0.075, 0.075, 301)
+    xs = jnp.linspace(-0.06, 0.06, 61)
+    fig, ax = _figure(1, 2, figsize=(10, 3.6))
+    for label, u in designs.items():
+        system = problem.system(u)
+        damper, i_max = system.damper, system.controller.max_current
+        ax[0].plot(1e3 * z, 1e3 * damper.gap_profile.gap(z), label=label)
+        b = jax.vmap(lambda x, d=damper, i=i_max: jnp.mean(d.pole_flux_density(x, i)))(xs)
+        ax[1].plot(1e3 * xs, b, label=f"{label}, {float(i_max):.2f} A")
+    ax[0].set_xlabel("bore position z [mm]")
+    ax[0].set_ylabel("gap h(z) [mm]")
+    ax[0].legend()
+    ax[1].set_xlabel("piston travel x [mm]")
+    ax[1].set_ylabel("mean gap B at I_max [T]")
+    ax[1].legend()
+    save(fig, "gap_profile_and_field.png")
+
+    motion = rig.sine_motion(0.05, 1.0, 1.0, 2e-3)
+    fig, ax = _figure()
+    system = problem.system(result.params)
+    damper, i_max = system.damper, float(system.controller.max_current)
+    for i in np.linspace(0.0, i_max, 4):
+        hist = rig.prescribed_motion(damper, motion.t, motion.x, float(i), v=motion.v)
+        ax.plot(1e3 * np.asarray(hist.x), np.asarray(hist.force), label=f"{i:.2f} A")
+    ax.set_xlabel("displacement [mm]")
+    ax.set_ylabel("force [N]")
+    ax.set_title("optimised design, 1 Hz, ±50 mm")
+    ax.legend()
+    save(fig, "force_displacement_loops.png")
+
+    fig, ax = _figure()
+    dt = problem.heldout_roads.dt
+    for name, out in series.items():
+        f, p = _welch(out.sprung_acceleration, dt, segment=512)
+        ax.loglog(f[1:], p[1:], label=name)
+    ax.set_xlabel("frequency [Hz]")
+    ax.set_ylabel("sprung acceleration PSD [(m/s²)²/Hz]")
+    ax.set_xlim(0.5, 50)
+    ax.legend(fontsize=8)
+    save(fig, "acceleration_psd.png")
+
+    if sensitivities is not None:
+        keys = list(sensitivities)
+        names = list(sensitivities[keys[0]])
+        fig, ax = _figure(figsize=(7, 3.6))
+        pos = np.arange(len(names))
+        width = 0.8 / len(keys)
+        for k, key in enumerate(keys):
+            ax.bar(pos + (k - 0.5 * (len(keys) - 1)) * width,
+                   [sensitivities[key][n] for n in names], width, label=key)  # fmt: skip
+        ax.set_xticks(pos, names, rotation=30, ha="right")
+        ax.set_ylabel("(∂J/∂p)·p/J")
+        ax.axhline(0, color="k", lw=0.8)
+        ax.legend()
+        save(fig, "sensitivities.png")
+    return paths
+
+
+def write_history(history, path):
+    """The optimisation history as CSV (one row per step)."""
+    keys = list(history)
+    with open(path, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(keys)
+        for row in zip(*(history[k] for k in keys), strict=True):
+            w.writerow(row)
+
+
+def write_json(obj, path):
+    """`obj` as indented JSON."""
+    pathlib.Path(path).write_text(json.dumps(obj, indent=2))
+
+
+def write_report(problem, result, out_dir):
+    """Evaluate the optimised design `result` (an `OptimizeResult`) of `problem` on the
+    held-out roads and write into `out_dir`: `design.json` (the design, derived
+    quantities, the final loss and violations), `history.csv`, `report.txt`,
+    `report.json` (held-out comparison, sensitivities, violations) and the figures.
+
+    **Returns:** the text of `report.txt`.
+    """
+    out = pathlib.Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    table, series = compare(problem, result.params)
+    sens = problem.sensitivities(result.params)
+    summary = design_summary(problem, result.params)
+    fin = result.final
+    violations = {k[2:]: v for k, v in fin.items() if k.startswith("g_")}
+    summary["final"] = {"loss": fin["loss"], "comfort_train": fin["comfort"],
+                        "violations": violations}  # fmt: skip
+    write_json(summary, out / "design.json")
+    write_history(result.history, out / "history.csv")
+    text = "\n\n".join([
+        "held-out roads (other random phases), mean over roads:\n" + format_table(table),
+        "design (angles in degrees):\n" + format_design(problem, result.params),
+        "normalised sensitivities (dJ/dp)·p/J at the optimum:\n" + format_sensitivities(sens),
+    ])  # fmt: skip
+    (out / "report.txt").write_text(text + "\n")
+    write_json({"heldout": table, "sensitivities": sens, "violations": violations},
+               out / "report.json")  # fmt: skip
+    figures(problem, result, series, out, sens)
+    return text

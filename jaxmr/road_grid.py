@@ -1,0 +1,101 @@
+"""The grid of random ISO 8608 roads that a design is trained on and a study runs over.
+
+A `RoadGrid` names every road class × speed × realisation once; `RoadGrid.roads(key)` builds
+the batched `jaxmr.roads.Road` of it (one random phase set per road, all roads of the same
+length and sample step, so the batch has one leading axis). The defaults are the main design
+job's training grid: ISO 8608 classes B, C and D at 10, 20 and 30 m/s, one 3 s road per cell
+sampled every 1 ms. `jaxmr design`, `jaxmr.design.default_problem`, `jaxmr study` and
+`jaxmr.study` all start from it.
+"""
+
+import dataclasses
+import math
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from . import roads as _roads
+from ._validation import check_positive
+
+
+@dataclasses.dataclass(frozen=True)
+class RoadGrid:
+    """Every ISO 8608 class × speed × realisation, each road one random phase set.
+
+    **Fields** (configuration: they set the batch shape and the number of samples, so they
+    are plain Python values, not traced):
+    - `classes`: ISO 8608 class letters 'A'…'H' (case and surrounding spaces ignored).
+    - `speeds`: vehicle speeds [m/s], each finite and > 0.
+    - `realisations`: random phase sets per cell (class, speed), an integer ≥ 1.
+    - `duration` [s], `dt` [s]: road length and sample step.
+    - `seed`: integer; `roads()` draws its phases from `jax.random.key(seed)`.
+
+    **Raises:** `ValueError` naming the bad field.
+    """
+
+    classes: tuple = ("B", "C", "D")
+    speeds: tuple = (10.0, 20.0, 30.0)
+    realisations: int = 1
+    duration: float = 3.0
+    dt: float = 1e-3
+    seed: int = 0
+
+    def __post_init__(self):
+        classes = tuple(self.classes)
+        if not classes:
+            raise ValueError("classes must name at least one ISO 8608 class")
+        for c in classes:
+            if not isinstance(c, str) or c.strip().upper() not in _roads.ISO8608_CLASSES:
+                raise ValueError(f"classes must be ISO 8608 class letters 'A'…'H'; got {c!r}")
+        speeds = tuple(float(v) for v in self.speeds)
+        if not speeds or any(not (v > 0 and math.isfinite(v)) for v in speeds):
+            raise ValueError(
+                f"speeds must be a non-empty list of positive speeds (m/s); got {speeds}"
+            )
+        n = self.realisations
+        if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 1:
+            raise ValueError(f"realisations must be a positive integer; got {n!r}")
+        check_positive("duration", self.duration, unit="s")
+        check_positive("dt", self.dt, unit="s")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int | np.integer):
+            raise ValueError(f"seed must be an integer; got {self.seed!r}")
+        for name, value in (
+            ("classes", tuple(c.strip().upper() for c in classes)),
+            ("speeds", speeds),
+            ("realisations", int(n)),
+            ("duration", float(self.duration)),
+            ("dt", float(self.dt)),
+            ("seed", int(self.seed)),
+        ):
+            object.__setattr__(self, name, value)
+
+    @property
+    def shape(self):
+        """(number of classes, number of speeds, realisations)."""
+        return (len(self.classes), len(self.speeds), self.realisations)
+
+    @property
+    def size(self):
+        """Number of roads in the grid."""
+        return math.prod(self.shape)
+
+    def updated(self, **options):
+        """This grid with every field given in `options` that is not `None` replaced."""
+        return dataclasses.replace(self, **{k: v for k, v in options.items() if v is not None})
+
+    def roads(self, key=None):
+        """The batched `Road` of the grid (leading axis of `size`, class-major, then speed,
+        then realisation), one random phase set each, drawn from `key` (default
+        `jax.random.key(seed)`)."""
+        key = jax.random.key(self.seed) if key is None else key
+        n = self.realisations
+        cells = [(c, v) for c in self.classes for v in self.speeds for _ in range(n)]
+        keys = jax.random.split(key, len(cells))
+        roughness = jnp.asarray([_roads.iso8608_roughness(c) for c, _ in cells])
+        speeds = jnp.asarray([v for _, v in cells])
+
+        def one(k, g, v):
+            return _roads.iso8608(g, speed=v, duration=self.duration, dt=self.dt, key=k)
+
+        return jax.vmap(one)(keys, roughness, speeds)
