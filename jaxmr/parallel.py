@@ -5,7 +5,7 @@ wrapped in `jax.shard_map` over a one-axis mesh `"batch"` (`batch_mesh`): every 
 the vmapped simulation on its slice of the batch. Measured against the alternatives on
 forced CPU devices (jax 0.10): automatic sharding through `jit` made the forward pass faster but the
 gradient 8× slower, while `shard_map` over the batch axis (`check_vma=False`) made both
-about 3× faster on forced CPU devices. Arguments that every element shares (the vehicle,
+about 3× faster. Arguments that every element shares (the vehicle,
 the damper and controller built from traced design parameters) enter as replicated inputs
 (`PartitionSpec()`), so that the transpose of `shard_map` sums their cotangents over the
 shards; a batch that does not divide among the devices is padded (`pad_batch`) and the

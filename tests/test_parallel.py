@@ -134,7 +134,8 @@ _SIMULATE = _HEADER + textwrap.dedent(
     n_sub = mr.stable_substeps(car, base, 1e-3, sky)
 
     def one(road, damper, ctrl):
-        return mr.simulate(car, damper, road, ctrl, engine=RK4Scan(n_sub), save=False)
+        return mr.simulate(car, damper, road, ctrl, engine=mr.engines.RK4Scan(n_sub),
+                           save=False)
 
     def loss(p, mesh):
         damper = eqx.tree_at(lambda d: d.c0_a, base, p[0])
@@ -185,8 +186,8 @@ def test_sharded_simulation_loss_and_gradient_match_unsharded():
 # gradient; the sharded one also checks the gradient against a central difference.
 _DESIGN = _HEADER + textwrap.dedent(
     """
-    problem = design.default_problem(classes=("C",), speeds=(10.0, 25.0), realisations=3,
-                                     duration=0.5, sharded=None if mode == "sharded" else False)
+    grid = design.RoadGrid(classes=("C",), speeds=(10.0, 25.0), realisations=3, duration=0.5)
+    problem = design.default_problem(grid, sharded=None if mode == "sharded" else False)
     assert problem.sharded == (mode == "sharded")
     assert problem.roads.t.shape[0] == 6
     n = problem.init_params.shape[0]
