@@ -31,6 +31,7 @@ import diffrax
 import equinox as eqx
 import jax
 import jax.numpy as jnp
+from jaxtyping import PyTree
 
 
 class RESULTS(eqx.Enumeration):
@@ -55,8 +56,8 @@ class Trajectory(eqx.Module):
     """What an engine returns: `final` (the state at `ts[-1]`), `states` (the state at every
     sample time, stacked along a leading axis, or `None`) and `result` (`RESULTS`)."""
 
-    final: object
-    states: object
+    final: PyTree
+    states: PyTree | None
     result: RESULTS
 
 

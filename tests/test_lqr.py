@@ -128,7 +128,7 @@ def test_quarter_car_state_space_is_the_vehicle_model():
         np.testing.assert_allclose(dy, expected, rtol=1e-12, atol=1e-9)
         z = np.asarray(sys.C) @ y + np.asarray(sys.D)[:, 0] * F
         np.testing.assert_allclose(
-            z, [out.sprung_acceleration, out.suspension_travel, zu - zr], rtol=1e-12, atol=1e-12
+            z, [out.acceleration, out.travel, zu - zr], rtol=1e-12, atol=1e-12
         )
 
 

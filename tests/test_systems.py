@@ -217,6 +217,9 @@ class _ConstantForce(AbstractDamper):
     def init_state(self):
         return no_state()
 
+    def prepare(self):
+        return self
+
 
 class _SqrtCurrentAbsorber(AbstractDamper):
     """Seed 003 eq. 12 without friction: F = k_τ √i sgn v (test oracle)."""
@@ -229,6 +232,9 @@ class _SqrtCurrentAbsorber(AbstractDamper):
 
     def init_state(self):
         return no_state()
+
+    def prepare(self):
+        return self
 
 
 def _energy_residual(rig, final_state):

@@ -155,7 +155,7 @@ def test_half_car_in_a_study_reads_each_roads_speed():
     damper = mr.dampers.Linear(damping=1500.0)
     kw = dict(classes=("C",), speeds=(10.0, 30.0), realisations=1, duration=0.5, dt=1e-3)
     res = mr.study({"linear": (damper, None)}, vehicle=HalfCar(), seed=4, sharded=False, **kw)
-    batch = mr.design.road_batch(kw["classes"], kw["speeds"], 1, 0.5, 1e-3, jax.random.key(4))
+    batch = res.grid.roads()
     for j, v in enumerate(kw["speeds"]):
         road = jax.tree.map(lambda x, j=j: x[j], batch)
         out = run(HalfCar(speed=v), damper, road, substeps=res.substeps["linear"], save=False)
