@@ -18,11 +18,20 @@ A `--config` TOML file may set: `steps`, `roads` (realisations per class and spe
 that names the key; nothing is written. Command-line flags override the file. Settings
 not given take the defaults of `jaxmr.road_grid.RoadGrid` (the roads),
 `jaxmr.design.default_problem` (the penalty) and of this job (20 steps, learning rate 0.1).
+
+Errors are one line on stderr: a bad setting, an `--out` that is a file or not writable
+(checked before any work), or a checkpoint that is unreadable or from other settings
+exit with code 2. Ctrl-C exits with code 130 after printing the command that resumes the
+run from its last checkpoint. Without matplotlib the figures are skipped (one line says
+how to install it); the tables and files are still written.
 """
 
 import argparse
+import os
 import pathlib
+import shlex
 import sys
+import tempfile
 import time
 import tomllib
 
@@ -163,24 +172,41 @@ def _parser():
     return p
 
 
+def _writable_folder(path):
+    """`path` as a folder that exists and can be written (created if missing), checked
+    before any work; `ConfigError` (exit code 2) otherwise."""
+    out = pathlib.Path(path)
+    if out.exists() and not out.is_dir():
+        raise ConfigError(f"--out {out} is an existing file, not a folder; choose a folder")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        fd, probe = tempfile.mkstemp(dir=out, prefix=".jaxmr-write-test-")
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as e:
+        raise ConfigError(f"--out {out} is not a writable folder ({e.strerror or e})") from None
+    return out
+
+
 def run_study(args):
     if not 1 <= args.realisations <= 10_000:
         raise ConfigError(f"--realisations must be in [1, 10000]; got {args.realisations}")
     if not 0.5 <= args.duration <= 600.0:
         raise ConfigError(f"--duration must be in [0.5, 600] s; got {args.duration:g}")
+    out = _writable_folder(args.out)
     t0 = time.perf_counter()
-    out = pathlib.Path(args.out)
     print("jaxmr study: tabulating the NDS-MRD and simulating ...", flush=True)
     grid = montecarlo.default_grid().updated(realisations=args.realisations,
                                              duration=args.duration, seed=args.seed)  # fmt: skip
     result = montecarlo.study(montecarlo.default_configurations(), grid)
-    out.mkdir(parents=True, exist_ok=True)
     result.to_csv(out / "study.csv")
     result.to_json(out / "study.json")
-    result.plot(out / "study.png")
+    note = design.report.optional_figures(result.plot, out / "study.png")
     print(result.table())
-    print(f"\nwrote {out}/study.csv, study.json, study.png in {time.perf_counter() - t0:.0f} s",
-          flush=True)  # fmt: skip
+    written = "study.csv, study.json" + ("" if note else ", study.png")
+    print(f"\nwrote {out}/{written} in {time.perf_counter() - t0:.0f} s", flush=True)
+    if note:
+        print(note, flush=True)
     return 0
 
 
@@ -200,7 +226,7 @@ def _settings(args):
 
 def run_design(args):
     cfg = _settings(args)
-    out = pathlib.Path(args.out)
+    out = _writable_folder(args.out)
     t0 = time.perf_counter()
     grid = RoadGrid().updated(
         classes=cfg.get("classes"), speeds=cfg.get("speeds"), realisations=cfg.get("roads"),
@@ -217,7 +243,6 @@ def run_design(args):
         import jax
 
         print(f"  road batch sharded over {jax.device_count()} devices", flush=True)
-    out.mkdir(parents=True, exist_ok=True)
     result = design.optimize(
         problem,
         design.default_optimizer(cfg["learning_rate"]),
@@ -225,6 +250,7 @@ def run_design(args):
         checkpoint=out / "checkpoint.npz",
         resume=args.resume,
         progress=not args.no_progress,
+        settings={"learning_rate": cfg["learning_rate"]},
     )
     print("jaxmr design: evaluating on held-out roads ...", flush=True)
     print(design.report.write_report(problem, result, out))
@@ -232,16 +258,36 @@ def run_design(args):
     return 0
 
 
+def _resume_command(argv):
+    """The command line that resumes `jaxmr design` run with `argv`."""
+    args = list(argv)
+    if "--resume" not in args:
+        args.append("--resume")
+    return shlex.join(["jaxmr", *args])
+
+
 def main(argv=None):
+    argv = sys.argv[1:] if argv is None else list(argv)
     args = _parser().parse_args(argv)
     try:
         if args.command == "design":
             return run_design(args)
         if args.command == "study":
             return run_study(args)
-    except ConfigError as e:
+    except (ConfigError, design.CheckpointError) as e:
         print(f"jaxmr: error: {e}", file=sys.stderr)
         return 2
+    except design.OptimizationInterrupted as e:
+        if e.checkpoint is None:
+            print(f"jaxmr: interrupted after {e.step} steps, before the first checkpoint; "
+                  f"nothing to resume", file=sys.stderr)  # fmt: skip
+        else:
+            print(f"jaxmr: interrupted after {e.step} steps (checkpoint {e.checkpoint}); "
+                  f"resume with: {_resume_command(argv)}", file=sys.stderr)  # fmt: skip
+        return 130
+    except KeyboardInterrupt:
+        print(f"jaxmr: interrupted; {args.command} stopped", file=sys.stderr)
+        return 130
     return 1
 
 

@@ -17,17 +17,17 @@ and the yield drop scale $T = 2\tau_y L/h$:
 - `radial_disk_pressure_drop`: flow between parallel disks (seed 002);
 - `valve_yield_force`, `valve_viscous_force`: the seed 003 valve forces.
 
-**Regularisation.** A Bingham law jumps from −T to +T at q = 0. Every
-`sign(q)` here is $\tanh(q/q_s)$ with a scale $q_s$ (argument `smoothing`, in the unit of
-the flow variable) that the user can tighten. Since $1-\tanh(12) = 7.6\times10^{-11}$,
-results with $|q| \ge 12\,q_s$ are the exact law to 1e-10 relative; the band is
-$|q| < 12\,q_s$. The default is $q_s = 10^{-3} Q^*$ with $Q^* = \tau_y w h^2/(6\eta)$, the
-flow at which $P_0 = T$: the regularisation then changes Δp by more than 1e-10 only where
-$P_0 < 0.012\,T$, and by more than 1 % only where $P_0 < 0.003\,T$. The pre-yield slope
-inside the band is $\partial\Delta p/\partial q \approx T/q_s$ (1000× the viscous slope
-at the default): explicit time steps must resolve it. With τ_y = 0 the default scale is 0
-and the yield terms vanish identically, so the Newtonian law is returned exactly. The
-shear-mode law uses a fixed default speed scale instead (`COUETTE_SMOOTHING`, 1 mm/s).
+**Exact by default.** A Bingham law jumps from −T to +T at q = 0. The slot laws (plate,
+annulus, Gavin, radial disk) are exact by default (`smoothing=None`): the true sign,
+Δp(0) = 0 and a finite, NaN-free gradient at q = 0 (a double `where`). For a continuous
+law (simulation) pass `smoothing` = $q_s$ [m³/s]: `sign(q)` becomes $\tanh(q/q_s)$,
+exact to 1e-10 relative for $|q| \ge 12\,q_s$ ($1-\tanh 12 = 7.6\times10^{-11}$).
+`relative_smoothing` gives $q_s = 10^{-3} Q^*$, $Q^* = \tau_y w h^2/(6\eta)$ (where
+$P_0 = T$): Δp then changes by more than 1e-10 only where $P_0 < 0.012\,T$, by more than
+1 % only where $P_0 < 0.003\,T$; the pre-yield slope $\approx T/q_s$ must be resolved by
+explicit steps. Dampers pass their own scale (piston area × `velocity_smoothing`). With
+τ_y = 0 the Newtonian law is exact. The shear-mode laws keep a default speed scale
+(`COUETTE_SMOOTHING` = 1 mm/s; `mixed_mode_force`: `1e-3·Q*/A_p`).
 """
 
 from __future__ import annotations
@@ -53,7 +53,9 @@ _DISK_NODES = 16  # Gauss–Legendre nodes in ln r for the exact radial disk
 
 
 def _sign(x, scale):
-    """`tanh(x/scale)`; `sign(x)` where `scale == 0` (only when the yield terms vanish)."""
+    """`tanh(x/scale)`; the exact `sign(x)` for `scale=None` or where `scale == 0`."""
+    if scale is None:
+        return jnp.sign(x)
     pos = scale > 0
     return jnp.where(pos, jnp.tanh(x / jnp.where(pos, scale, 1.0)), jnp.sign(x))
 
@@ -114,21 +116,29 @@ def _check_plate(gap, width, length, viscosity, yield_stress):
     check_positive("length", length, unit="m")
 
 
-def _flow_scale(smoothing, gap, width, viscosity, yield_stress):
-    """The smoothing scale q_s [m³/s]: given, or the default fraction of Q* = τ w h²/(6η)."""
-    if smoothing is not None:
-        check_positive("smoothing", smoothing, unit="m³/s")
-        return jnp.asarray(smoothing)
-    return DEFAULT_RELATIVE_SMOOTHING * yield_stress * width * gap * gap / (6.0 * viscosity)
+def relative_smoothing(gap, width, viscosity, yield_stress, fraction=DEFAULT_RELATIVE_SMOOTHING):
+    r"""A sign scale $q_s$ [m³/s] for `smoothing`: `fraction` (−) of $Q^* = \tau_y w
+    h^2/(6\eta)$ (module docstring); `gap` h [m], `width` w [m], `viscosity` η [Pa·s],
+    `yield_stress` τ_y [Pa]. It is 0 for τ_y = 0 (the yield terms then vanish)."""
+    return fraction * yield_stress * width * gap * gap / (6.0 * viscosity)
+
+
+def _flow_scale(smoothing):
+    """The checked sign scale q_s [m³/s], or `None` (the exact sign)."""
+    if smoothing is None:
+        return None
+    check_positive("smoothing", smoothing, unit="m³/s")
+    return jnp.asarray(smoothing)
 
 
 def _plate_parts(q, gap, width, length, viscosity, yield_stress, qs):
-    """(Newtonian slope k [Pa·s/m³], smoothed sign, plug fraction φ at the smoothed |q|)."""
+    """(Newtonian slope k [Pa·s/m³], sign, plug fraction φ at the (smoothed) |q|) with the
+    sign scale `qs`; exact for `None`: φ(0) = 1, from a safe flow at q = 0 (double where)."""
     k = 12.0 * viscosity * length / (width * gap**3)
-    sgn = _sign(q, qs)
-    magnitude = q * sgn  # |q|, exact outside the band, ∝ q² inside it
-    phi = _plug_fraction(k * magnitude, 2.0 * yield_stress * length / gap)
-    return k, sgn, phi
+    exact = qs is None
+    safe = jnp.where(q != 0, q, 1.0) if exact else q
+    phi = _plug_fraction(k * safe * _sign(safe, qs), 2.0 * yield_stress * length / gap)
+    return k, _sign(q, qs), jnp.where(q != 0, phi, 1.0) if exact else phi
 
 
 # ---------------------------------------------------------------------------------------
@@ -156,24 +166,23 @@ def plate_pressure_drop(q, gap, width, length, viscosity, yield_stress, *, smoot
     c → 3 (Δp → P0 + 1.5 T) for large Q. φ is found in closed form (`_plug_fraction`),
     accurate to a few ulp in float64; gradients are exact (no iteration).
 
-    The sign is regularised as in the module docstring: Δp is
-    $P_0(q) + \tanh(q/q_s)\,c(q\tanh(q/q_s))\,\tau_y L/h$, exact to 1e-10 for
-    $|q| \ge 12 q_s$, odd in q, finite with finite gradients at q = 0 and τ_y = 0, and
-    exactly $P_0$ for τ_y = 0.
+    By default this is the exact law (a few ulp) for q ≠ 0; Δp(0) = 0 with the finite
+    gradient k = 12ηL/(w h³). With `smoothing` $q_s$ it is $P_0(q) +
+    \tanh(q/q_s)\,c(q\tanh(q/q_s))\,\tau_y L/h$ (module docstring). Odd in q, finite
+    with finite gradients at q = 0 and τ_y = 0, exactly $P_0$ for τ_y = 0.
 
     **Arguments:**
     - `q`: volume flow rate [m³/s] (any sign).
     - `gap` h [m], `width` w [m], `length` L [m]: slot dimensions (h ≪ w).
     - `viscosity` η [Pa·s] (plastic viscosity), `yield_stress` τ_y [Pa].
-    - `smoothing`: sign scale q_s [m³/s]; default `1e-3·τ_y w h²/(6η)`.
+    - `smoothing`: sign scale q_s [m³/s] (e.g. `relative_smoothing`); `None`: exact.
 
     **Returns:** Δp [Pa], the broadcast shape of the arguments.
 
-    **Raises:** `ValueError` for concrete non-positive geometry or viscosity, a negative
-    yield stress or a non-positive smoothing.
-    """
+    **Raises:** `ValueError` for concrete non-positive geometry, viscosity or smoothing,
+    or a negative yield stress."""
     _check_plate(gap, width, length, viscosity, yield_stress)
-    qs = _flow_scale(smoothing, gap, width, viscosity, yield_stress)
+    qs = _flow_scale(smoothing)
     k, sgn, phi = _plate_parts(q, gap, width, length, viscosity, yield_stress, qs)
     return k * q + sgn * (3.0 - phi * phi) * yield_stress * length / gap
 
@@ -181,11 +190,11 @@ def plate_pressure_drop(q, gap, width, length, viscosity, yield_stress, *, smoot
 def plate_plug_fraction(q, gap, width, length, viscosity, yield_stress, *, smoothing=None):
     r"""Plug fraction φ = (plug thickness)/h ∈ [0, 1] of `plate_pressure_drop` (−).
 
-    φ = 1 at q = 0 (fully plugged), φ → 0 for large |q| or τ_y → 0. Evaluated at the
-    smoothed |q| of the band (module docstring); arguments as `plate_pressure_drop`.
+    φ = 1 at q = 0 (fully plugged), φ → 0 for large |q| or τ_y → 0; at the smoothed |q|
+    with a `smoothing` scale. Arguments as `plate_pressure_drop`.
     """
     _check_plate(gap, width, length, viscosity, yield_stress)
-    qs = _flow_scale(smoothing, gap, width, viscosity, yield_stress)
+    qs = _flow_scale(smoothing)
     return _plate_parts(q, gap, width, length, viscosity, yield_stress, qs)[2]
 
 
@@ -193,8 +202,8 @@ def plate_yield_coefficient(q, gap, width, length, viscosity, yield_stress, *, s
     r"""Coefficient $c = (|\Delta p| - P_0(|q|))/(\tau_y L/h) = 3 - φ^2 ∈ [2, 3]$ (−).
 
     The exact counterpart of the empirical c of seeds 003/004 eq. (4)/(33): 2 as Q → 0⁺,
-    3 for large flow (and for τ_y = 0, q ≠ 0, where the yield term vanishes). Evaluated
-    at the smoothed |q| of the band; arguments as `plate_pressure_drop`.
+    3 for large flow (and for τ_y = 0, q ≠ 0, where the yield term vanishes); at the
+    smoothed |q| with a `smoothing` scale. Arguments as `plate_pressure_drop`.
     """
     phi = plate_plug_fraction(q, gap, width, length, viscosity, yield_stress, smoothing=smoothing)
     return 3.0 - phi * phi
@@ -234,9 +243,9 @@ def gavin_pressure_drop(q, gap, width, length, viscosity, yield_stress, *, smoot
     Arguments, smoothing and validation as `plate_pressure_drop`.
     """
     _check_plate(gap, width, length, viscosity, yield_stress)
-    qs = _flow_scale(smoothing, gap, width, viscosity, yield_stress)
+    qs = _flow_scale(smoothing)
     sgn = _sign(q, qs)
-    viscous = 12.0 * q * sgn * viscosity  # 12|Q|η [Pa·m³]
+    viscous = 12.0 * q * sgn * viscosity  # 12|Q|η [Pa·m³] (smoothed inside a band)
     den = viscous + 0.4 * width * gap * gap * yield_stress
     c = 2.07 + viscous / jnp.where(den > 0, den, 1.0)
     k = 12.0 * viscosity * length / (width * gap**3)
@@ -258,8 +267,7 @@ def couette_shear_force(v, gap, area, viscosity, yield_stress, *, smoothing=None
     `viscosity` η [Pa·s]; `yield_stress` τ_y [Pa]; `smoothing` v_s [m/s], default
     `COUETTE_SMOOTHING` = 1e-3 m/s (as the seal friction): exact to 1e-10 for
     |v| ≥ 12 mm/s and within 1 % for |v| ≥ 2.7 mm/s, below the seeds' slowest test
-    speed (0.016 m/s). A scale relative to τ_y h/η, as used for the valve laws, would
-    be far too wide here (τ_y h/η ≈ 25 m/s for a typical film).
+    speed (0.016 m/s).
     """
     _check_film(gap, viscosity, yield_stress)
     check_positive("area", area, unit="m²")
@@ -318,7 +326,7 @@ def mixed_mode_force(
     _check_plate(gap, width, length, viscosity, yield_stress)
     area = jnp.pi * (piston_diameter**2 - rod_diameter**2) / 4.0
     if smoothing is None:
-        vs = _flow_scale(None, gap, width, viscosity, yield_stress) / area
+        vs = relative_smoothing(gap, width, viscosity, yield_stress) / area
     else:
         check_positive("smoothing", smoothing, unit="m/s")
         vs = jnp.asarray(smoothing)
@@ -370,7 +378,7 @@ def radial_disk_pressure_drop(
 
     **Arguments:** `q` [m³/s]; `gap` h [m]; `inner_radius` r1 and `outer_radius` r2 [m];
     `viscosity` η [Pa·s]; `yield_stress` τ_y [Pa]; `yield_coefficient` c (−);
-    `smoothing` q_s [m³/s], default `1e-3·τ_y (2π r1) h²/(6η)` (the narrowest slot).
+    `smoothing` q_s [m³/s] or `None` (exact; module docstring).
 
     **Raises:** `ValueError` for bad concrete values, `inner_radius ≥ outer_radius` or
     `gap ≥ outer_radius − inner_radius`.
@@ -381,7 +389,7 @@ def radial_disk_pressure_drop(
     _check_film(gap, viscosity, yield_stress)
     check_less("gap", gap, "outer_radius - inner_radius", outer_radius - inner_radius, unit="m")
     check_positive("yield_coefficient", yield_coefficient)
-    qs = _flow_scale(smoothing, gap, 2.0 * jnp.pi * inner_radius, viscosity, yield_stress)
+    qs = _flow_scale(smoothing)
     log_ratio = jnp.log(outer_radius / inner_radius)
     viscous = 6.0 * viscosity * q / (jnp.pi * gap**3) * log_ratio
     sgn = _sign(q, qs)
@@ -455,6 +463,7 @@ __all__ = [
     "plate_pressure_drop",
     "plate_yield_coefficient",
     "radial_disk_pressure_drop",
+    "relative_smoothing",
     "valve_viscous_force",
     "valve_yield_force",
 ]

@@ -40,7 +40,7 @@ import jax.numpy as jnp
 from ._fields import FloatLike, nonnegative, positive, quantity
 from ._numerics import smooth_sign
 from .dampers.base import AbstractDamper, no_state
-from .dampers.bouc_wen import bouc_wen_rate, check_loop_shape, smooth_speed
+from .dampers.bouc_wen import bouc_wen_rate, check_loop_shape, passive_loop, smooth_speed
 from .dampers.elastomer_mount import ElastomerMount
 
 ElastomerBoucWen = ElastomerMount
@@ -163,9 +163,10 @@ class BoucWen(AbstractDamper):
     $c_0 = c_{0,a} + c_{0,b}\,i$, $\alpha = \alpha_a + \alpha_b\,i$ (seed 004 eqs. 15, 16;
     its $F_0$ is $-k_0 x_0$). $z$ [m] saturates at
     $z_{\max} = (A/(\gamma+\beta))^{1/n}$, so the hysteretic force tends to
-    $\pm\alpha z_{\max}$. The loop is bounded and dissipative for $A \ge 0$,
-    $\gamma \ge \lvert\beta\rvert$, $\gamma + \beta > 0$ (Ikhouane & Rodellar 2007, in this
-    lettering). State: $[z]$.
+    $\pm\alpha z_{\max}$. The loop is bounded for $A \ge 0$, $\gamma \ge 0$,
+    $\gamma + \beta > 0$ (any such set is accepted) and passive when also
+    $\gamma \ge \lvert\beta\rvert$ (Ikhouane & Rodellar 2007, in this lettering; query it
+    with `is_passive()`). State: $[z]$.
 
     Defaults: $n = 2$, $A = 1$, $\gamma = \beta = 5\cdot10^5$ m⁻² ($z_{\max} = 1$ mm) and
     $\alpha z_{\max}$, $c_0$ sized like `Bingham` to seed 004's range (826 N at 0 A,
@@ -175,7 +176,7 @@ class BoucWen(AbstractDamper):
     - `c0_a` [N·s/m], `c0_b` [N·s/(m·A)]: viscous coefficient and slope, $\ge 0$.
     - `k0` [N/m]: stiffness, $\ge 0$; `x0` [m]: its rest position.
     - `alpha_a` [N/m], `alpha_b` [N/(m·A)]: hysteretic stiffness and slope, $\ge 0$.
-    - `gamma`, `beta` [m⁻ⁿ]: loop shape (see above).
+    - `gamma` [m⁻ⁿ] $\ge 0$, `beta` [m⁻ⁿ] $> -\gamma$: loop shape (see above).
     - `A` [-]: $\ge 0$; `n` [-]: sharpness, $\ge 1$.
     - `velocity_scale`: $v_s$ [m/s] of the smooth $\lvert v\rvert$, $> 0$.
     """
@@ -194,6 +195,10 @@ class BoucWen(AbstractDamper):
 
     def __check_init__(self):
         check_loop_shape(self.gamma, self.beta)
+
+    def is_passive(self):
+        """Whether the Bouc–Wen loop is passive, γ ≥ |β| (`passive_loop`)."""
+        return passive_loop(self.gamma, self.beta)
 
     def force(self, x, v, current, state):
         """Force [N] and $[\\dot z]$; `current` [A]."""
@@ -286,7 +291,9 @@ class SpencerBoucWen(AbstractDamper):
     - `c1_a` [N·s/m] $> 0$, `c1_b` [N·s/(m·V)] $\ge 0$: $c_1$.
     - `k1` [N/m]: accumulator stiffness, $\ge 0$; `x0` [m]: its initial displacement.
     - `alpha_a` [N/m], `alpha_b` [N/(m·V)]: $\alpha$, $\ge 0$.
-    - `gamma`, `beta` [m⁻ⁿ]: $\gamma \ge \lvert\beta\rvert$, $\gamma + \beta > 0$.
+    - `gamma` [m⁻ⁿ] $\ge 0$, `beta` [m⁻ⁿ] $> -\gamma$ (a bounded loop; identified sets
+      often have β > γ, e.g. β = 2.059e6, γ = 1.363e5 m⁻²); passive when
+      $\gamma \ge \lvert\beta\rvert$ (`is_passive()`).
     - `A` [-] $\ge 0$; `n` [-] $\ge 1$; `eta` [1/s] $> 0$.
     - `velocity_scale`: $v_s$ [m/s] of the smooth $\lvert w\rvert$, $> 0$.
 
@@ -313,6 +320,10 @@ class SpencerBoucWen(AbstractDamper):
 
     def __check_init__(self):
         check_loop_shape(self.gamma, self.beta)
+
+    def is_passive(self):
+        """Whether the Bouc–Wen loop is passive, γ ≥ |β| (`passive_loop`)."""
+        return passive_loop(self.gamma, self.beta)
 
     @classmethod
     def spencer1997(cls) -> SpencerBoucWen:

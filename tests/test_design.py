@@ -2,6 +2,7 @@
 
 import json
 import math
+import sys
 
 import equinox as eqx
 import jax
@@ -107,6 +108,25 @@ def test_loss_is_vmappable_over_designs(small):
     )
 
 
+def test_jax_jit_of_the_bound_loss_works_as_written(small):
+    # `jax.jit(problem.loss)` used to fail: an equinox bound method hashes its arrays.
+    u = small.init_params + 0.05
+    loss, grad = jax.jit(jax.value_and_grad(small.loss))(u)
+    ref_loss, _, _, ref_grad = design.loss_and_grad(small, u)
+    assert float(loss) == pytest.approx(float(ref_loss), rel=1e-12)
+    np.testing.assert_allclose(grad, ref_grad, rtol=1e-9, atol=1e-14)
+
+
+def test_problem_loss_compiles_once_for_new_designs_and_penalties(small):
+    loss = eqx.filter_jit(eqx.debug.assert_max_traces(design.problem_loss, max_traces=1))
+    u = small.init_params
+    heavier = eqx.tree_at(lambda p: p.penalty, small, 2.0 * small.penalty)
+    values = [float(loss(small, u)), float(loss(small, u + 0.1)), float(loss(heavier, u))]
+    assert all(math.isfinite(v) for v in values)
+    assert values[0] == pytest.approx(float(design.loss_and_grad(small, u)[0]), rel=1e-12)
+    assert values[2] > values[0] or values[2] == values[0]
+
+
 def test_optimize_lowers_loss_and_beats_initial_design_on_heldout_roads(small):
     result = design.optimize(small, steps=8, progress=False)
     h = result.history
@@ -197,6 +217,24 @@ def test_cli_quick_run_writes_every_file(tmp_path):
     text = (out / "report.txt").read_text()
     assert "cone_angle" in text and "deg" in text and "on_force" in text
     assert len((out / "history.csv").read_text().strip().splitlines()) == 3
+
+
+def test_cli_without_matplotlib_prints_the_table_and_skips_figures(tmp_path, capsys,
+                                                                   monkeypatch):  # fmt: skip
+    # `pip install -e .` without matplotlib used to crash in the report (exit 1, no table)
+    for name in ["matplotlib", *(m for m in sys.modules if m.startswith("matplotlib."))]:
+        monkeypatch.setitem(sys.modules, name, None)  # every matplotlib import now fails
+    cfg = tmp_path / "tiny.toml"
+    cfg.write_text('steps = 2\nduration = 1.0\nclasses = ["C"]\nspeeds = [20.0]\nroads = 2\n')
+    out = tmp_path / "results"
+    code = cli.main(["design", "--config", str(cfg), "--out", str(out), "--no-progress"])
+    assert code == 0
+    printed = capsys.readouterr().out
+    assert "held-out roads" in printed and "optimised NDS-MRD + skyhook" in printed
+    assert printed.count(design.report.MISSING_MATPLOTLIB) == 1
+    for name in ("design.json", "history.csv", "report.txt", "report.json"):
+        assert (out / name).is_file(), name
+    assert not list(out.glob("*.png"))
 
 
 @pytest.mark.parametrize(

@@ -6,6 +6,8 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from jaxmr import flow
 
@@ -57,22 +59,56 @@ def test_plate_matches_cubic_oracle_over_many_decades():
     np.testing.assert_allclose(dpm, -want, rtol=1e-10)
 
 
-def test_plate_default_smoothing_is_exact_outside_band():
-    # Default q_s = 1e-3 Q*: outside |q| ≥ 12 q_s (P0/T ≥ 0.012) exact to 1e-10.
+def _numpy_cubic_phi(r):
+    """The root in (0, 1) of φ³ − (3 + 2r)φ + 2 by numpy.roots, refined by two Newton
+    steps in ε = 1 − φ (ε²(3 − ε) = 2r(1 − ε), no cancellation near the double root)."""
+    roots = np.roots([1.0, 0.0, -(3 + 2 * r), 2.0])
+    phi = roots[(abs(roots.imag) < 1e-6) & (roots.real > 0) & (roots.real <= 1 + 1e-6)].real
+    eps = 1.0 - min(float(phi.min()), 1.0)
+    for _ in range(3):
+        f = eps * eps * (3 - eps) - 2 * r * (1 - eps)
+        eps -= f / (6 * eps - 3 * eps * eps + 2 * r)
+    return 1.0 - eps
+
+
+def test_plate_default_is_exact_at_creep_flow():
+    # The default used to regularise the sign with q_s = 1e-3 Q*: 21 % low at P0/T = 1e-3.
+    k, t, q_star = slot_scales(**SLOT)
+    for r in [1e-6, 1e-3, 1e-2, 1.0, 1e3, 1e6]:
+        want = t / _numpy_cubic_phi(r)
+        got = float(flow.plate_pressure_drop(r * q_star, **SLOT))
+        assert got == pytest.approx(want, rel=1e-10, abs=0), r
+        assert float(flow.plate_pressure_drop(-r * q_star, **SLOT)) == -got
+    # over random slots and P0/T from 1e-6 to 1e6, against the bracketing oracle
     g = _random_slots(N)
     k, t, q_star = slot_scales(**g)
+    r = _log_uniform(1e-6, 1e6, N)
+    phi = np.array([phi_oracle(ri) for ri in r])
+    got = np.asarray(flow.plate_pressure_drop(r * q_star, **g))
+    np.testing.assert_allclose(got, t / phi, rtol=1e-10, atol=0)
+    np.testing.assert_allclose(np.asarray(flow.plate_plug_fraction(r * q_star, **g)), phi,
+                               rtol=1e-10)  # fmt: skip
+
+
+def test_plate_relative_smoothing_is_exact_outside_band():
+    # q_s = 1e-3 Q* (the dampers' kind of scale): outside |q| ≥ 12 q_s (P0/T ≥ 0.012)
+    # exact to 1e-10.
+    g = _random_slots(N)
+    k, t, q_star = slot_scales(**g)
+    qs = flow.relative_smoothing(g["gap"], g["width"], g["viscosity"], g["yield_stress"])
+    np.testing.assert_allclose(qs, 1e-3 * q_star, rtol=1e-13)
     r = _log_uniform(0.012, 1e6, N)
     q = r * q_star
     phi = np.array([phi_oracle(ri) for ri in r])
     np.testing.assert_allclose(
-        np.asarray(flow.plate_pressure_drop(q, **g)), t / phi, rtol=1e-10, atol=0
+        np.asarray(flow.plate_pressure_drop(q, **g, smoothing=qs)), t / phi, rtol=1e-10, atol=0
     )
     # Inside the band it is within 1 % of the exact value for P0/T ≥ 0.003.
     r = np.array([0.003, 0.005, 0.01])
     q = r * q_star[0]
     g0 = {key: val[0] for key, val in g.items()}
     phi = np.array([phi_oracle(ri) for ri in r])
-    got = np.asarray(flow.plate_pressure_drop(q, **g0))
+    got = np.asarray(flow.plate_pressure_drop(q, **g0, smoothing=qs[0]))
     np.testing.assert_allclose(got, t[0] / phi, rtol=1e-2)
 
 
@@ -109,13 +145,18 @@ def test_plate_limits():
     assert float(flow.plate_yield_coefficient(1e12 * q_star, **SLOT)) * tl == pytest.approx(1.5 * t)
 
 
-def test_plate_is_odd_including_band():
+@pytest.mark.parametrize("relative", [None, 1e-3])
+def test_plate_is_odd_including_band(relative):
     k, t, q_star = slot_scales(**SLOT)
+    qs = None if relative is None else relative * q_star
     q = q_star * np.concatenate([np.linspace(0, 3e-2, 41), np.logspace(-1, 4, 30)])
-    dp = np.asarray(flow.plate_pressure_drop(q, **SLOT))
-    np.testing.assert_array_equal(np.asarray(flow.plate_pressure_drop(-q, **SLOT)), -dp)
+    dp = np.asarray(flow.plate_pressure_drop(q, **SLOT, smoothing=qs))
+    np.testing.assert_array_equal(np.asarray(flow.plate_pressure_drop(-q, **SLOT, smoothing=qs)),
+                                  -dp)  # fmt: skip
     assert dp[0] == 0.0
     assert np.all(np.diff(dp) > 0)  # monotone through the band
+    if qs is None:  # the exact law jumps to T at 0⁺
+        assert dp[1] == pytest.approx(t / _numpy_cubic_phi(q[1] / q_star), rel=1e-10)
 
 
 def test_plate_newtonian_limit_is_exact():
@@ -150,25 +191,31 @@ def test_plate_and_gavin_gradients_match_fd(fn, ratio):
     assert_grad_fd(_as_vector_fn(fn), x)
     # and with an explicit smoothing scale (also a float argument), inside the band
     assert_grad_fd(_as_vector_fn(fn), np.append(x, ratio * q_star / 2))
-    # at q = 0, the band's pre-yield slope
-    assert_grad_fd(_as_vector_fn(fn), np.append(0.0, x[1:]), zero_scale=1e-3 * q_star)
+    # at q = 0, the band's pre-yield slope (with a smoothing scale: the exact law jumps)
+    x0 = np.concatenate([[0.0], x[1:], [1e-3 * q_star]])
+    assert_grad_fd(_as_vector_fn(fn), x0, zero_scale=1e-3 * q_star)
 
 
 @pytest.mark.parametrize("fn", [flow.plate_pressure_drop, flow.gavin_pressure_drop])
 def test_plate_finite_at_zero_flow_and_zero_yield(fn):
-    grad = jax.grad(fn, argnums=tuple(range(6)))
     k, t, q_star = slot_scales(**SLOT)
+    qs = flow.DEFAULT_RELATIVE_SMOOTHING * q_star
+    grad = jax.grad(fn, argnums=tuple(range(6)))
+    banded = jax.grad(functools.partial(fn, smoothing=qs), argnums=tuple(range(6)))
     for q, tau in [(0.0, SLOT["yield_stress"]), (1e-4, 0.0), (0.0, 0.0), (-1e-4, 0.0)]:
         args = (q, *(SLOT[a] for a in _PLATE_ARGS[1:5]), tau)
         assert np.isfinite(float(fn(*args)))
-        g = np.array(grad(*args))
-        assert np.all(np.isfinite(g)), g
-        assert g[0] > 0
-    # Analytic slopes: at q = 0, k + T c(0)/q_s with c = 2 (plate) or 2.07 (Gavin);
-    # at τ_y = 0, ∂Δp/∂τ_y = c L/h sgn q with c = 3 (plate) or 3.07 (Gavin).
+        for gr in (grad, banded):
+            g = np.array(gr(*args))
+            assert np.all(np.isfinite(g)), g
+            assert g[0] > 0
+    # Analytic slopes: at q = 0, exact: k (the double where); with q_s: k + T c(0)/q_s
+    # with c = 2 (plate) or 2.07 (Gavin); at τ_y = 0, ∂Δp/∂τ_y = c L/h sgn q with c = 3
+    # (plate) or 3.07 (Gavin).
     c0, cinf = (2.0, 3.0) if fn is flow.plate_pressure_drop else (2.07, 3.07)
-    qs = flow.DEFAULT_RELATIVE_SMOOTHING * q_star
-    g = grad(0.0, *(SLOT[a] for a in _PLATE_ARGS[1:]))
+    assert float(grad(0.0, *(SLOT[a] for a in _PLATE_ARGS[1:]))[0]) == pytest.approx(k, rel=1e-12)
+    assert float(fn(0.0, *(SLOT[a] for a in _PLATE_ARGS[1:]))) == 0.0
+    g = banded(0.0, *(SLOT[a] for a in _PLATE_ARGS[1:]))
     assert float(g[0]) == pytest.approx(k + c0 * 0.5 * t / qs, rel=1e-12)
     for q in [1e-4, -1e-4]:
         g = grad(q, *(SLOT[a] for a in _PLATE_ARGS[1:5]), 0.0)
@@ -291,3 +338,55 @@ def test_tracers_pass_validation():
     assert np.isfinite(float(out))
     ok = jax.jit(flow.plate_pressure_drop)(*_P)
     assert float(ok) == pytest.approx(float(flow.plate_pressure_drop(*_P)), rel=1e-14)
+
+
+# ---------------------------------------------------------------------------------------
+# property tests (hypothesis): random valid slots and flows
+
+_exponent = st.floats(-1.0, 1.0, allow_nan=False)
+_slot = st.builds(
+    lambda a, b, c, d, e: dict(gap=5e-4 * 10**a, width=0.03 * 10**b, length=0.01 * 10**c,
+                               viscosity=0.3 * 10**d, yield_stress=2e4 * 10**e),
+    _exponent, _exponent, _exponent, _exponent, _exponent,
+)  # fmt: skip
+_plate = jax.jit(flow.plate_pressure_drop)
+_coefficient = jax.jit(flow.plate_yield_coefficient)
+_plate_grad = jax.jit(jax.vmap(jax.grad(flow.plate_pressure_drop, argnums=(0, 5)),
+                               (0, None, None, None, None, 0)))  # fmt: skip
+
+
+@settings(max_examples=60, deadline=None)
+@given(_slot, st.lists(st.floats(0.05, 0.75), min_size=16, max_size=16))
+def test_property_plate_is_odd_and_monotone_in_flow(slot, log_steps):
+    k, t, q_star = slot_scales(**slot)
+    r = 10.0 ** (-6.0 + np.cumsum(log_steps))  # P0/T from 1e-6 to 1e6, increasing
+    q = np.concatenate([-r[::-1], [0.0], r]) * q_star
+    dp = np.asarray(_plate(q, *slot.values()))
+    assert np.all(np.isfinite(dp))
+    assert np.all(np.diff(dp) > 0)  # strictly monotone, across the jump at q = 0
+    np.testing.assert_allclose(dp[::-1], -dp, rtol=1e-15, atol=0)  # odd (to an ulp under jit)
+    assert dp[16] == 0.0 and dp[17] > t  # Δp → T⁺ as q → 0⁺
+
+
+@settings(max_examples=60, deadline=None)
+@given(_slot, st.floats(-16.0, -8.0), st.floats(3.0, 6.0))
+def test_property_yield_coefficient_limits(slot, log_small, log_large):
+    k, t, q_star = slot_scales(**slot)
+    small, large = 10.0**log_small, 10.0**log_large
+    c_small = float(_coefficient(small * q_star, *slot.values()))
+    c_large = float(_coefficient(large * q_star, *slot.values()))
+    assert 2.0 < c_small < c_large < 3.0
+    assert c_small == pytest.approx(2.0 + 2.0 * np.sqrt(2.0 * small / 3.0), rel=1e-7)  # c → 2
+    assert 3.0 - c_large == pytest.approx((2.0 / (3.0 + 2.0 * large)) ** 2, rel=1e-2)  # c → 3
+
+
+@settings(max_examples=40, deadline=None)
+@given(_slot, st.floats(-6.0, 6.0))
+def test_property_plate_gradients_are_finite_at_zero_flow_and_zero_yield(slot, log_ratio):
+    k, t, q_star = slot_scales(**slot)
+    q = jnp.array([0.0, 10.0**log_ratio * q_star, 0.0, -(10.0**log_ratio) * q_star])
+    tau = jnp.array([slot["yield_stress"], slot["yield_stress"], 0.0, 0.0])
+    args = [slot[a] for a in ("gap", "width", "length", "viscosity")]
+    dq, dtau = (np.asarray(g) for g in _plate_grad(q, *args, tau))
+    assert np.all(np.isfinite(dq)) and np.all(np.isfinite(dtau))
+    assert np.all(dq > 0)

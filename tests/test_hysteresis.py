@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -118,11 +119,17 @@ def _scipy_force(oracle, amplitude, frequency, t):
     return np.array([force(*motion(tt), sol.y[:, k]) for k, tt in enumerate(t)])
 
 
+BETA_GT_GAMMA = eqx.tree_at(lambda m: (m.gamma, m.beta), hy.SpencerBoucWen.spencer1997(),
+                            (1.363e5, 2.059e6))  # fmt: skip
+
 CASES = [
     ("dahl", hy.Dahl(), 1.5, 0.015, _dahl),
     ("bouc_wen", hy.BoucWen(k0=2000.0, x0=0.01), 1.5, 0.015, _bouc_wen),
     ("spencer_0V", hy.SpencerBoucWen.spencer1997(), 0.0, 0.025, _spencer),
     ("spencer_2.25V", hy.SpencerBoucWen.spencer1997(), 2.25, 0.015, _spencer),
+    # a published, bounded but not passive set (β > γ): accepted, not refused
+    ("spencer_beta_gt_gamma", BETA_GT_GAMMA, 1.0, 0.015, _spencer),
+    ("bouc_wen_beta_gt_gamma", hy.BoucWen(gamma=1.363e5, beta=2.059e6), 1.5, 0.015, _bouc_wen),
     ("mount_0A", hy.ElastomerBoucWen(), 0, 0.002, _mount),
     ("mount_1.2A", hy.ElastomerBoucWen(), 3, 0.002, _mount),
 ]
@@ -335,7 +342,8 @@ _BAD = [
     (hy.BoucWen, {"k0": -1.0}, "k0"),
     (hy.BoucWen, {"alpha_a": -1.0}, "alpha_a"),
     (hy.BoucWen, {"n": 0.5}, "n"),
-    (hy.BoucWen, {"beta": 2e6}, "beta"),
+    (hy.BoucWen, {"beta": -6e5}, "beta must be greater than -gamma"),
+    (hy.SpencerBoucWen, {"gamma": 1e5, "beta": -1e5}, "beta"),
     (hy.SpencerBoucWen, {"c1_a": 0.0}, "c1_a"),
     (hy.SpencerBoucWen, {"k1": -500.0}, "k1"),
     (hy.SpencerBoucWen, {"eta": -1.0}, "eta"),
@@ -350,6 +358,24 @@ _BAD = [
 def test_invalid_parameters_raise(cls, kwargs, name):
     with pytest.raises(ValueError, match=name):
         cls(**kwargs)
+
+
+def test_bounded_non_passive_loops_are_accepted_and_queried():
+    # β > γ used to be refused ("beta must lie in (-gamma, gamma]").
+    for cls in (hy.BoucWen, hy.SpencerBoucWen):
+        model = cls(gamma=1.363e5, beta=2.059e6)
+        assert model.is_passive() is False
+        assert cls().is_passive() is True
+        assert cls(gamma=2e6, beta=-1e6).is_passive() is True
+    assert hy.SpencerBoucWen.spencer1997().is_passive() is True
+    assert bool(jax.jit(lambda g: hy.BoucWen(gamma=g, beta=2.059e6).is_passive())(1.363e5)) is False
+    # bounded: z stays below (A/(γ+β))^(1/n) on a large stroke
+    motion = rig.sine_motion(0.05, 2.0, 2, 1e-3)
+    hist = rig.prescribed_motion(hy.BoucWen(gamma=1.363e5, beta=2.059e6), motion.t, motion.x,
+                                 1.0, v=motion.v)  # fmt: skip
+    assert np.all(np.isfinite(np.asarray(hist.force)))
+    z_max = (1.0 / (1.363e5 + 2.059e6)) ** 0.5
+    assert float(jnp.max(jnp.abs(hist.state[..., 0]))) <= z_max * (1 + 1e-9)
 
 
 def test_traced_parameters_pass_validation():

@@ -7,8 +7,11 @@ velocity across the Bouc–Wen element of Spencer's model). $\lvert w\rvert$ is 
 $\sqrt{w^2 + v_s^2}$, never below $\lvert w\rvert$, so $z$ stays inside its bound
 $\lvert z\rvert^n < A/(\gamma+\beta)$, and the powers $\lvert z\rvert^n$ use the
 double-`where` form, so gradients (also with respect to $n$) are finite at $z = 0$, where
-every model starts. The loop is bounded and dissipative for $A \ge 0$,
-$\gamma \ge \lvert\beta\rvert$ and $\gamma + \beta > 0$ (Ikhouane & Rodellar 2007).
+every model starts. With $A \ge 0$ and $\gamma \ge 0$ the loop is bounded whenever
+$\gamma + \beta > 0$ (then $\lvert z\rvert^n < A/(\gamma+\beta)$; identified sets in the
+literature often have β > γ), and it is also passive (dissipative) when
+$\gamma \ge \lvert\beta\rvert$ (Ikhouane & Rodellar 2007): `check_loop_shape` refuses
+only unbounded loops, `passive_loop` is the passivity query.
 """
 
 from __future__ import annotations
@@ -43,13 +46,23 @@ def bouc_wen_rate(z, w, gamma, beta, a, n, scale):
 
 
 def check_loop_shape(gamma, beta) -> None:
-    """`ValueError` unless gamma + beta > 0 and gamma ≥ |beta| (a bounded, dissipative
-    loop); tracers pass."""
+    """`ValueError` unless gamma + beta > 0 (a bounded loop; `gamma`, `beta` [m⁻ⁿ]);
+    tracers pass. A bounded loop need not be passive: see `passive_loop`."""
     g, b = concrete(gamma), concrete(beta)
     if g is None or b is None:
         return
-    if not (np.all(g + b > 0) and np.all(g - b >= 0)):
+    if not np.all(g + b > 0):
         raise ValueError(
-            f"beta must lie in (-gamma, gamma] (bounded, dissipative Bouc–Wen loop) with "
-            f"gamma = {float(np.max(g)):.6g} m^-n; got beta = {float(np.max(b)):.6g} m^-n"
+            f"beta must be greater than -gamma (a bounded Bouc–Wen loop) with gamma = "
+            f"{float(np.min(g)):.6g} m^-n; got beta = {float(np.min(b)):.6g} m^-n"
         )
+
+
+def passive_loop(gamma, beta):
+    """Whether the Bouc–Wen element of loop shape `gamma`, `beta` [m⁻ⁿ] is passive
+    (dissipative over every closed cycle): γ ≥ |β| (Ikhouane & Rodellar 2007). A Python
+    `bool` for concrete values, a JAX boolean array under tracing."""
+    g, b = concrete(gamma), concrete(beta)
+    if g is None or b is None:
+        return jnp.all(gamma >= jnp.abs(beta))
+    return bool(np.all(g >= np.abs(b)))

@@ -2,15 +2,16 @@
 
 - `problem`: `BoundedParameters` (the sigmoid map between unconstrained numbers and bounded
   physical parameters), `System`, `AbstractDesignProblem` (build, objective, constraints;
-  the loss, evaluation and sensitivities).
+  the loss, evaluation and sensitivities), `problem_loss(problem, u)`.
 - `nds`: the main job's problem, the NDS-MRD with skyhook on a quarter car
   (`default_problem()`, `NDSProblem`, `Limits`).
-- `optimize`: `optimize`, `loss_and_grad`, checkpoints and exact resume.
+- `optimize`: `optimize`, `loss_and_grad`, checkpoints and exact resume (`fingerprint`,
+  `CheckpointError`, `OptimizationInterrupted`).
 - `report`: the held-out comparison, tables and figures of a run (`write_report`).
 
 ```python
 problem = jaxmr.design.default_problem()
-loss, grad = jax.value_and_grad(problem.loss)(problem.init_params)
+loss, grad = jax.jit(jax.value_and_grad(problem.loss))(problem.init_params)
 result = jaxmr.design.optimize(problem, steps=20)
 ```
 """
@@ -22,10 +23,14 @@ from .nds import NDSProblem as NDSProblem
 from .nds import default_problem as default_problem
 from .nds import nds_initial_design as nds_initial_design
 from .nds import nds_parameters as nds_parameters
+from .optimize import CheckpointError as CheckpointError
+from .optimize import OptimizationInterrupted as OptimizationInterrupted
 from .optimize import OptimizeResult as OptimizeResult
 from .optimize import default_optimizer as default_optimizer
+from .optimize import fingerprint as fingerprint
 from .optimize import loss_and_grad as loss_and_grad
 from .optimize import optimize as optimize
 from .problem import AbstractDesignProblem as AbstractDesignProblem
 from .problem import BoundedParameters as BoundedParameters
 from .problem import System as System
+from .problem import problem_loss as problem_loss

@@ -4,12 +4,19 @@
 unconstrained parameters of a design problem (`jaxmr.design.AbstractDesignProblem`), shows
 a progress bar with the loss and the worst constraint violation, returns the history, and
 writes a checkpoint every few steps from which an interrupted run resumes to the same
-result, to the last bit, as an uninterrupted one.
+result, to the last bit, as an uninterrupted one. The checkpoint records a fingerprint of
+the settings (the problem's arrays and structure, the number of steps and any `settings`
+given): a checkpoint of other settings, or an unreadable one, is refused with a
+`CheckpointError` naming the file and the fix. A `KeyboardInterrupt` (Ctrl-C) writes the
+last completed step to the checkpoint and is re-raised as `OptimizationInterrupted`.
 """
 
+import hashlib
 import json
 import math
 import pathlib
+import re
+import zipfile
 
 import equinox as eqx
 import jax
@@ -38,21 +45,67 @@ def default_optimizer(learning_rate=0.08):
     return optax.adam(learning_rate)
 
 
-def _checkpoint_write(path, step, params, opt_state, history):
+class CheckpointError(ValueError):
+    """A checkpoint that cannot be resumed (unreadable, or written with other settings)."""
+
+
+class OptimizationInterrupted(KeyboardInterrupt):  # noqa: N818 (it is a KeyboardInterrupt)
+    """Ctrl-C during `optimize`: `step` steps were completed and, when `checkpoint` is not
+    `None`, written there (resume with `resume=True`)."""
+
+    def __init__(self, step, checkpoint):
+        super().__init__(step, checkpoint)
+        self.step, self.checkpoint = step, checkpoint
+
+
+def fingerprint(problem, steps, settings=None):
+    """A hex digest of what a run's result depends on: every array of `problem` (bytes,
+    shape, dtype), its structure (static fields, without memory addresses), `steps` and
+    the JSON-able `settings` (e.g. the learning rate)."""
+    leaves, treedef = jax.tree_util.tree_flatten(problem)
+    h = hashlib.sha256(re.sub(r" at 0x[0-9a-fA-F]+", "", str(treedef)).encode())
+    for leaf in leaves:
+        if eqx.is_array_like(leaf):
+            a = np.asarray(leaf)
+            h.update(f"{a.dtype}{a.shape}".encode() + a.tobytes())
+        else:
+            h.update(type(leaf).__qualname__.encode())
+    h.update(json.dumps({"steps": steps, "settings": settings}, sort_keys=True).encode())
+    return h.hexdigest()
+
+
+def _checkpoint_write(path, step, params, opt_state, history, settings_id):
     leaves = jax.tree_util.tree_leaves(opt_state)
     arrays = {f"opt_{k}": np.asarray(x) for k, x in enumerate(leaves)}
     tmp = path.with_suffix(".tmp.npz")
-    np.savez(tmp, step=step, params=np.asarray(params), history=json.dumps(history), **arrays)
+    np.savez(tmp, step=step, params=np.asarray(params), history=json.dumps(history),
+             settings=settings_id, **arrays)  # fmt: skip
     tmp.replace(path)
 
 
-def _checkpoint_read(path, opt_state):
-    data = np.load(path, allow_pickle=False)
+def _checkpoint_read(path, opt_state, settings_id):
+    fix = "delete it, or run without --resume (resume=False) to start again"
     leaves, treedef = jax.tree_util.tree_flatten(opt_state)
-    restored = [jnp.asarray(data[f"opt_{k}"]) for k in range(len(leaves))]
-    history = json.loads(str(data["history"]))
-    return (int(data["step"]), jnp.asarray(data["params"]),
-            jax.tree_util.tree_unflatten(treedef, restored), history)  # fmt: skip
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            stored = str(data["settings"]) if "settings" in data else None
+            if stored != settings_id:
+                raise CheckpointError(
+                    f"checkpoint {path} was written by a run with other settings (problem, "
+                    f"road grid, steps or learning rate); {fix}, or resume with the settings "
+                    f"that wrote it"
+                )
+            restored = [jnp.asarray(data[f"opt_{k}"]) for k in range(len(leaves))]
+            history = json.loads(str(data["history"]))
+            step, params = int(data["step"]), jnp.asarray(data["params"])
+    except CheckpointError:
+        raise
+    except (OSError, ValueError, EOFError, KeyError, zipfile.BadZipFile) as e:
+        raise CheckpointError(
+            f"checkpoint {path} is unreadable (empty, truncated or not a jaxmr checkpoint: "
+            f"{type(e).__name__}); {fix}"
+        ) from None
+    return step, params, jax.tree_util.tree_unflatten(treedef, restored), history
 
 
 @eqx.filter_jit
@@ -104,6 +157,7 @@ def optimize(
     resume=False,
     progress=True,
     callback=None,
+    settings=None,
 ):
     """Minimise `problem.loss` with an optax optimiser from `problem.init_params`.
 
@@ -113,11 +167,17 @@ def optimize(
     - `steps`: total number of optimiser steps.
     - `checkpoint`: a file path (`.npz`); written every `checkpoint_every` steps and at the
       end, atomically. With `resume=True` and an existing checkpoint the run continues from
-      it and reaches the same result as an uninterrupted run.
+      it and reaches the same result as an uninterrupted run; a checkpoint written with
+      other settings (`fingerprint`) or an unreadable one raises `CheckpointError`.
     - `progress`: show a tqdm bar with the loss and the worst violation.
     - `callback(step, params, record)`: called after each step (e.g. to stop early).
+    - `settings`: JSON-able settings not visible in `problem` or `steps` that the result
+      depends on (e.g. `{"learning_rate": 0.1}`), recorded in the checkpoint's fingerprint.
 
     **Returns:** an `OptimizeResult`.
+
+    **Raises:** `CheckpointError` (see `checkpoint`); `OptimizationInterrupted` on Ctrl-C,
+    after writing the last completed step to `checkpoint`.
     """
     optimizer = default_optimizer() if optimizer is None else optimizer
     params = problem.init_params
@@ -125,8 +185,9 @@ def optimize(
     history = {"step": [], "loss": [], "comfort": [], "worst_violation": []}
     start = 0
     path = None if checkpoint is None else pathlib.Path(checkpoint)
+    settings_id = None if path is None else fingerprint(problem, steps, settings)
     if path is not None and resume and path.exists():
-        start, params, opt_state, history = _checkpoint_read(path, opt_state)
+        start, params, opt_state, history = _checkpoint_read(path, opt_state, settings_id)
 
     bar = None
     if progress:
@@ -134,22 +195,32 @@ def optimize(
 
         bar = tqdm(total=steps, initial=start, desc="jaxmr design", unit="step")
 
-    for k in range(start, steps):
-        new_params, new_state, loss, j, g = _step(problem, optimizer, params, opt_state)
-        record = _record(k + 1, loss, j, g)
-        params, opt_state = new_params, new_state
-        for name, v in record.items():
-            history.setdefault(name, []).append(v)
+    done = (start, params, opt_state)  # the last completed step
+    try:
+        for k in range(start, steps):
+            new_params, new_state, loss, j, g = _step(problem, optimizer, params, opt_state)
+            record = _record(k + 1, loss, j, g)
+            for name, v in record.items():
+                history.setdefault(name, []).append(v)
+            params, opt_state = new_params, new_state
+            done = (k + 1, params, opt_state)
+            if bar is not None:
+                bar.set_postfix(loss=f"{record['loss']:.4f}", comfort=f"{record['comfort']:.4f}",
+                                worst=f"{record['worst_violation']:+.3f}")  # fmt: skip
+                bar.update(1)
+            if path is not None and ((k + 1) % checkpoint_every == 0 or k + 1 == steps):
+                _checkpoint_write(path, *done, history, settings_id)
+            if callback is not None:
+                callback(k + 1, params, record)
+    except KeyboardInterrupt:
+        if path is not None and done[0] > start:
+            kept = {name: v[: done[0]] for name, v in history.items()}
+            _checkpoint_write(path, *done, kept, settings_id)
+        written = path if path is not None and path.exists() else None
+        raise OptimizationInterrupted(done[0], written) from None
+    finally:
         if bar is not None:
-            bar.set_postfix(loss=f"{record['loss']:.4f}", comfort=f"{record['comfort']:.4f}",
-                            worst=f"{record['worst_violation']:+.3f}")  # fmt: skip
-            bar.update(1)
-        if path is not None and ((k + 1) % checkpoint_every == 0 or k + 1 == steps):
-            _checkpoint_write(path, k + 1, params, opt_state, history)
-        if callback is not None:
-            callback(k + 1, params, record)
-    if bar is not None:
-        bar.close()
+            bar.close()
     final = _record(steps, *loss_and_grad(problem, params)[:3])
     design = {n: float(v) for n, v in problem.to_physical(params)._asdict().items()}
     return OptimizeResult(params=params, design=design, history=history, final=final,

@@ -16,8 +16,9 @@ $$L(u) = \frac{J(p)}{J_0} + \mu \sum_k \operatorname{softplus}_s(g_k(p))^2 ,$$
 
 the objective normalised by its value $J_0$ at the initial design plus smooth quadratic
 penalties of the violations (a softplus of width $s$ replaces $\max(g, 0)$, so $L$ is
-smooth). Every piece is a plain JAX function: `problem.loss` is `jit`-, `grad`- and
-`vmap`-able.
+smooth). Every piece is a plain JAX function: `problem.loss` is a plain function of `u`,
+so `jax.jit(problem.loss)`, `jax.grad(problem.loss)` and `jax.vmap(problem.loss)` work
+as written.
 """
 
 import abc
@@ -276,9 +277,19 @@ class AbstractDesignProblem(AbstractModel):
         pen = sum(softplus(v, s) ** 2 for v in g.values())
         return j, g, j / self.reference_comfort + self.penalty * pen
 
-    def loss(self, u):
-        """The scalar loss L(u) (module docstring); jit/grad/vmap-able."""
-        return self.parts(u)[2]
+    @property
+    def loss(self):
+        """The scalar loss L(u) of an unconstrained design `u` (module docstring), as a
+        plain function of `u`: `jax.jit(problem.loss)`, `jax.grad(problem.loss)` and
+        `jax.vmap(problem.loss)` work as written (as does `eqx.filter_jit`).
+
+        It is a `jax.tree_util.Partial` of `jaxmr.design.problem_loss` over this problem,
+        hashed by identity (an equinox bound method hashes its array fields, so `jax.jit`
+        refuses it). Under `jax.jit(problem.loss)` the problem's arrays are constants of
+        that compiled function; to reuse one compiled loss across problems that differ only
+        in their float fields (a penalty weight, a reference comfort), pass the problem as
+        an argument: `eqx.filter_jit(jaxmr.design.problem_loss)(problem, u)`."""
+        return jax.tree_util.Partial(problem_loss, self)
 
     def sensitivities(self, u):
         r"""Normalised sensitivities $(\partial J/\partial p)\,p/J$ of the objective (key
@@ -299,6 +310,13 @@ class AbstractDesignProblem(AbstractModel):
 
     def _normalised(self, vector):
         return {n: float(vector[k]) for k, n in enumerate(self.names)}
+
+
+def problem_loss(problem, u):
+    """The scalar loss L(u) of `problem` (an `AbstractDesignProblem`) at the unconstrained
+    design `u`, shape `(n,)` (module docstring); `problem.loss` is this function bound to
+    the problem."""
+    return problem.parts(u)[2]
 
 
 @eqx.filter_jit

@@ -223,6 +223,24 @@ def figures(problem, result, series, out_dir, sensitivities=None):
     return paths
 
 
+MISSING_MATPLOTLIB = (
+    "figures skipped: matplotlib is not installed (pip install matplotlib, or "
+    "pip install 'jaxmr[plot]')"
+)
+
+
+def optional_figures(draw, *args):
+    """`draw(*args)` (a function that writes figures with matplotlib); `None`, or the
+    one-line note `MISSING_MATPLOTLIB` when matplotlib cannot be imported."""
+    try:
+        draw(*args)
+    except ModuleNotFoundError as e:
+        if (e.name or "").split(".")[0] != "matplotlib":
+            raise
+        return MISSING_MATPLOTLIB
+    return None
+
+
 def write_history(history, path):
     """The optimisation history as CSV (one row per step)."""
     keys = list(history)
@@ -242,9 +260,11 @@ def write_report(problem, result, out_dir):
     """Evaluate the optimised design `result` (an `OptimizeResult`) of `problem` on the
     held-out roads and write into `out_dir`: `design.json` (the design, derived
     quantities, the final loss and violations), `history.csv`, `report.txt`,
-    `report.json` (held-out comparison, sensitivities, violations) and the figures.
+    `report.json` (held-out comparison, sensitivities, violations) and the figures
+    (skipped without matplotlib).
 
-    **Returns:** the text of `report.txt`.
+    **Returns:** the text of `report.txt`, followed by the line `MISSING_MATPLOTLIB` when
+    the figures were skipped.
     """
     out = pathlib.Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -265,5 +285,5 @@ def write_report(problem, result, out_dir):
     (out / "report.txt").write_text(text + "\n")
     write_json({"heldout": table, "sensitivities": sens, "violations": violations},
                out / "report.json")  # fmt: skip
-    figures(problem, result, series, out, sens)
-    return text
+    note = optional_figures(figures, problem, result, series, out, sens)
+    return text if note is None else f"{text}\n\n{note}"
