@@ -48,9 +48,23 @@ def as_float_array(value):
     if value is None:
         return None
     if isinstance(value, jax.Array):
+        if not _is_real(value.dtype):
+            return value  # refused, with the field's name, by `check_fields`
         return value if np.issubdtype(value.dtype, np.floating) else value.astype(float)
-    arr = np.asarray(value)
+    if isinstance(value, (str, bytes)):
+        return value
+    try:
+        arr = np.asarray(value)
+    except (TypeError, ValueError):
+        return value
+    if not _is_real(arr.dtype):
+        return value
     return arr if np.issubdtype(arr.dtype, np.floating) else arr.astype(np.float64)
+
+
+def _is_real(dtype) -> bool:
+    """Booleans, integers and floats (not complex numbers, strings or objects)."""
+    return np.dtype(dtype).kind in "biuf"
 
 
 def quantity(
@@ -96,6 +110,13 @@ def check_fields(model) -> None:
         if value is None:
             continue
         low, high, low_open, high_open, unit = spec
+        dtype = getattr(value, "dtype", None)
+        if dtype is None or not np.issubdtype(dtype, np.floating):
+            u = f" [{unit}]" if unit else ""
+            raise ValueError(
+                f"{f.name}{u} must be a real number or an array of real numbers; got "
+                f"{value!r} ({type(value).__name__})"
+            )
         check_range(f.name, value, low, high, low_open=low_open, high_open=high_open, unit=unit)
 
 

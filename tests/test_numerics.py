@@ -112,3 +112,18 @@ def test_fields_are_arrays_that_grad_and_jit_trace():
     assert float(g.mass) == pytest.approx(2.0) and float(g.damping) == pytest.approx(4.0)
     # tracers pass through the checks (validated outside the trace instead)
     assert float(jax.jit(lambda a: _Model(mass=a).mass)(-1.0)) == -1.0
+
+
+@pytest.mark.parametrize("bad", ["300", b"3", 1 + 2j, [1.0, "a"], object()])
+def test_a_field_refuses_what_is_not_a_real_number(bad):
+    with pytest.raises(ValueError, match=r"^mass \[kg\] must be a real number"):
+        _Model(mass=bad)
+
+
+def test_models_refuse_strings_in_the_users_terms():
+    import jaxmr as mr
+
+    with pytest.raises(ValueError, match="sprung_mass"):
+        mr.QuarterCar(sprung_mass="300")
+    with pytest.raises(ValueError, match="gain"):
+        mr.control.Skyhook(gain="20")
