@@ -160,7 +160,87 @@ def _parser():
     s.add_argument("--seed", type=int, default=study.seed,
                    help=f"random seed of the roads (default {study.seed})")  # fmt: skip
     s.add_argument("--out", default="results", help="output folder (default results/)")
+    _identify_parser(sub)
     return p
+
+
+_IDENTIFY_QUICK = {"steps": 20, "polish": 5, "starts": 2}
+"""`jaxmr identify --quick`: a fast smoke run."""
+
+
+def _identify_parser(sub):
+    from .identify.catalogue import MODELS
+
+    i = sub.add_parser(
+        "identify",
+        help="fit a hysteresis model or damper to measured force–displacement data",
+        description="Fit the fields of a model to force histories read from CSV files "
+        "(columns time [s], displacement [m], force [N], current [A, or V for spencer], "
+        "optionally velocity [m/s]); several files are fitted jointly. Writes "
+        "identify.json (parameters, standard errors, correlations, errors) and "
+        "identify.png (measured vs fitted loops; needs matplotlib).",
+    )
+    i.add_argument("data", nargs="+", help="CSV file(s), one force history each")
+    i.add_argument("--model", default="spencer", choices=sorted(MODELS),
+                   help="the model to fit (default spencer)")  # fmt: skip
+    i.add_argument("--params", help="comma-separated fields to fit (default: per model)")
+    i.add_argument("--out", default="results", help="output folder (default results/)")
+    i.add_argument("--steps", type=int, default=200, help="Adam steps (default 200)")
+    i.add_argument("--polish", type=int, default=30, help="L-BFGS steps (default 30)")
+    i.add_argument("--starts", type=int, default=4, help="vmapped starts (default 4)")
+    i.add_argument("--max-step", type=float, default=1e-4,
+                   help="largest RK4 sub-step [s] (default 1e-4)")  # fmt: skip
+    i.add_argument("--seed", type=int, default=0, help="seed of the random starts")
+    i.add_argument("--quick", action="store_true",
+                   help="a fast smoke run: 20 Adam + 5 L-BFGS steps, 2 starts")  # fmt: skip
+    i.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def run_identify(args):
+    import jax
+    import numpy as np
+
+    from . import identify
+    from .identify import catalogue, report
+    from .rig import default_engine
+
+    try:
+        histories = [identify.read_csv(p) for p in args.data]
+        model, params = catalogue.model_and_params(
+            args.model, args.params.split(",") if args.params else None
+        )
+        identify.ParameterSpace.build(model, params)  # unknown fields, missing bounds
+    except (OSError, ValueError) as e:
+        print(f"jaxmr: error: {e}", file=sys.stderr)
+        return 2
+    if args.quick:
+        for key, value in _IDENTIFY_QUICK.items():
+            setattr(args, key, value)
+    engine = max((default_engine(h.t, args.max_step) for h in histories),
+                 key=lambda e: e.substeps)  # fmt: skip
+    t0 = time.perf_counter()
+    print(f"jaxmr identify: {args.model}, {len(params)} field(s) from {len(histories)} "
+          f"histor{'y' if len(histories) == 1 else 'ies'}, {engine.substeps} RK4 sub-steps "
+          "per sample", flush=True)  # fmt: skip
+    result = identify.fit(model, histories, params, steps=args.steps, polish=args.polish,
+                          multistart=args.starts, key=jax.random.key(args.seed),
+                          engine=engine, progress=not args.no_progress)  # fmt: skip
+    out = pathlib.Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    report.write_json(out / "identify.json", result, histories, model_name=args.model)
+    se = result.uncertainty.standard_errors
+    for name, value in result.params.items():
+        print(f"  {name:>10} = {np.array2string(value, precision=5)} ± "
+              f"{np.array2string(se[name], precision=2)}")  # fmt: skip
+    print(f"  NRMSE {result.nrmse:.4g}, MSE {result.loss:.4g} N², "
+          f"{result.converged}/{args.starts} starts within 1 % of the best")  # fmt: skip
+    written = "identify.json"
+    if report.plot_loops(out / "identify.png", result, histories, [engine] * len(histories)):
+        written += ", identify.png"
+    else:
+        print("  matplotlib is not installed: no figure (pip install jaxmr[plot])")
+    print(f"wrote {out}/{written} in {time.perf_counter() - t0:.0f} s", flush=True)
+    return 0
 
 
 def run_study(args):
@@ -239,6 +319,8 @@ def main(argv=None):
             return run_design(args)
         if args.command == "study":
             return run_study(args)
+        if args.command == "identify":
+            return run_identify(args)
     except ConfigError as e:
         print(f"jaxmr: error: {e}", file=sys.stderr)
         return 2

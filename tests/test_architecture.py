@@ -25,7 +25,7 @@ LAYERS = {
     "simulate": 9,
     "metrics": 10, "parallel": 10,
     "road_grid": 11, "montecarlo": 11,
-    "design": 12,
+    "design": 12, "identify": 12,
     "cli": 13,
 }  # fmt: skip
 
