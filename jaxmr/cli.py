@@ -1,5 +1,6 @@
-"""The `jaxmr` command: `jaxmr design` (the main job) and `jaxmr study` (a Monte Carlo
-road study of passive vs NDS-MRD + skyhook, `jaxmr.montecarlo`).
+"""The `jaxmr` command: `jaxmr design` (the main job), `jaxmr study` (a Monte Carlo road
+study of passive vs NDS-MRD + skyhook, `jaxmr.montecarlo`) and `jaxmr identify` (fit a
+model to measured force histories, `jaxmr.identify`).
 
     jaxmr design [--steps N] [--out DIR] [--seed S] [--roads N] [--config FILE]
                  [--resume] [--quick] [--no-progress]
@@ -22,8 +23,13 @@ not given take the defaults of `jaxmr.road_grid.RoadGrid` (the roads),
 Errors are one line on stderr: a bad setting, an `--out` that is a file or not writable
 (checked before any work), or a checkpoint that is unreadable or from other settings
 exit with code 2. Ctrl-C exits with code 130 after printing the command that resumes the
-run from its last checkpoint. Without matplotlib the figures are skipped (one line says
-how to install it); the tables and files are still written.
+run from its last checkpoint.
+
+Compiled programs are kept in JAX's persistent compilation cache (default
+`~/.cache/jaxmr/xla`; set `JAXMR_COMPILATION_CACHE` to another folder, or to `off`), so a
+second run or a `--resume` with the same settings does not compile again. Without
+matplotlib the figures are skipped (one line says how to install it); the tables and files
+are still written.
 """
 
 import argparse
@@ -129,12 +135,22 @@ def load_config(path):
     return out
 
 
+def _version():
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("jaxmr")
+    except PackageNotFoundError:
+        return "unknown (not installed)"
+
+
 def _parser():
     grid, study = RoadGrid(), montecarlo.default_grid()
     p = argparse.ArgumentParser(
         prog="jaxmr",
         description="jaxmr: differentiable physics for designing MR dampers.",
     )
+    p.add_argument("--version", action="version", version=f"%(prog)s {_version()}")
     sub = p.add_subparsers(dest="command", required=True)
     d = sub.add_parser(
         "design",
@@ -169,6 +185,7 @@ def _parser():
     s.add_argument("--seed", type=int, default=study.seed,
                    help=f"random seed of the roads (default {study.seed})")  # fmt: skip
     s.add_argument("--out", default="results", help="output folder (default results/)")
+    _identify_parser(sub)
     return p
 
 
@@ -186,6 +203,84 @@ def _writable_folder(path):
     except OSError as e:
         raise ConfigError(f"--out {out} is not a writable folder ({e.strerror or e})") from None
     return out
+
+
+_IDENTIFY_QUICK = {"steps": 20, "polish": 5, "starts": 2}
+"""`jaxmr identify --quick`: a fast smoke run."""
+
+
+def _identify_parser(sub):
+    from .identify.catalogue import MODELS
+
+    i = sub.add_parser(
+        "identify",
+        help="fit a hysteresis model or damper to measured force–displacement data",
+        description="Fit the fields of a model to force histories read from CSV files "
+        "(columns time [s], displacement [m], force [N], current [A, or V for spencer], "
+        "optionally velocity [m/s]); several files are fitted jointly. Writes "
+        "identify.json (parameters, standard errors, correlations, errors) and "
+        "identify.png (measured vs fitted loops; needs matplotlib).",
+    )
+    i.add_argument("data", nargs="+", help="CSV file(s), one force history each")
+    i.add_argument("--model", default="spencer", choices=sorted(MODELS),
+                   help="the model to fit (default spencer)")  # fmt: skip
+    i.add_argument("--params", help="comma-separated fields to fit (default: per model)")
+    i.add_argument("--out", default="results", help="output folder (default results/)")
+    i.add_argument("--steps", type=int, default=200, help="Adam steps (default 200)")
+    i.add_argument("--polish", type=int, default=30, help="L-BFGS steps (default 30)")
+    i.add_argument("--starts", type=int, default=4, help="vmapped starts (default 4)")
+    i.add_argument("--max-step", type=float, default=1e-4,
+                   help="largest RK4 sub-step [s] (default 1e-4)")  # fmt: skip
+    i.add_argument("--seed", type=int, default=0, help="seed of the random starts")
+    i.add_argument("--quick", action="store_true",
+                   help="a fast smoke run: 20 Adam + 5 L-BFGS steps, 2 starts")  # fmt: skip
+    i.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def run_identify(args):
+    import jax
+    import numpy as np
+
+    from . import identify
+    from .identify import catalogue, report
+    from .rig import default_engine
+
+    try:
+        histories = [identify.read_csv(p) for p in args.data]
+        model, params = catalogue.model_and_params(
+            args.model, args.params.split(",") if args.params else None
+        )
+        identify.ParameterSpace.build(model, params)  # unknown fields, missing bounds
+        out = _writable_folder(args.out)
+    except (OSError, ValueError) as e:
+        print(f"jaxmr: error: {e}", file=sys.stderr)
+        return 2
+    if args.quick:
+        for key, value in _IDENTIFY_QUICK.items():
+            setattr(args, key, value)
+    engine = max((default_engine(h.t, args.max_step) for h in histories),
+                 key=lambda e: e.substeps)  # fmt: skip
+    t0 = time.perf_counter()
+    print(f"jaxmr identify: {args.model}, {len(params)} field(s) from {len(histories)} "
+          f"histor{'y' if len(histories) == 1 else 'ies'}, {engine.substeps} RK4 sub-steps "
+          "per sample", flush=True)  # fmt: skip
+    result = identify.fit(model, histories, params, steps=args.steps, polish=args.polish,
+                          multistart=args.starts, key=jax.random.key(args.seed),
+                          engine=engine, progress=not args.no_progress)  # fmt: skip
+    report.write_json(out / "identify.json", result, histories, model_name=args.model)
+    se = result.uncertainty.standard_errors
+    for name, value in result.params.items():
+        print(f"  {name:>10} = {np.array2string(value, precision=5)} ± "
+              f"{np.array2string(se[name], precision=2)}")  # fmt: skip
+    print(f"  NRMSE {result.nrmse:.4g}, MSE {result.loss:.4g} N², "
+          f"{result.converged}/{args.starts} starts within 1 % of the best")  # fmt: skip
+    written = "identify.json"
+    if report.plot_loops(out / "identify.png", result, histories, [engine] * len(histories)):
+        written += ", identify.png"
+    else:
+        print("  matplotlib is not installed: no figure (pip install jaxmr[plot])")
+    print(f"wrote {out}/{written} in {time.perf_counter() - t0:.0f} s", flush=True)
+    return 0
 
 
 def run_study(args):
@@ -266,14 +361,36 @@ def _resume_command(argv):
     return shlex.join(["jaxmr", *args])
 
 
+def _enable_compilation_cache():
+    """Turn on JAX's persistent compilation cache for command-line runs (module docstring);
+    a folder that cannot be created leaves it off, with one line saying so."""
+    setting = os.environ.get("JAXMR_COMPILATION_CACHE", "")
+    if setting.lower() == "off":
+        return None
+    path = pathlib.Path(setting or pathlib.Path.home() / ".cache" / "jaxmr" / "xla")
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        print(f"jaxmr: compilation cache off ({path}: {e.strerror or e})", file=sys.stderr)
+        return None
+    import jax
+
+    jax.config.update("jax_compilation_cache_dir", str(path))
+    jax.config.update("jax_persistent_cache_min_compile_time_secs", 1.0)
+    return path
+
+
 def main(argv=None):
     argv = sys.argv[1:] if argv is None else list(argv)
     args = _parser().parse_args(argv)
+    _enable_compilation_cache()
     try:
         if args.command == "design":
             return run_design(args)
         if args.command == "study":
             return run_study(args)
+        if args.command == "identify":
+            return run_identify(args)
     except (ConfigError, design.CheckpointError) as e:
         print(f"jaxmr: error: {e}", file=sys.stderr)
         return 2

@@ -194,6 +194,10 @@ def optimize(
         from tqdm.auto import tqdm
 
         bar = tqdm(total=steps, initial=start, desc="jaxmr design", unit="step")
+        if start < steps:
+            # the first step compiles the loss and its gradient (minutes on a laptop CPU,
+            # unless JAX's persistent compilation cache already holds them)
+            bar.set_postfix_str("compiling the loss and its gradient ...")
 
     done = (start, params, opt_state)  # the last completed step
     try:
