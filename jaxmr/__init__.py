@@ -2,7 +2,8 @@
 
 The chain, each layer importing only those before it: `fluids` → `magnetics` → `flow` →
 `dampers`, `hysteresis` → `vehicles` → `control` → `engines` → `rig`, `simulate` →
-`metrics` → `montecarlo` → `design` → `cli`; `roads` are the inputs.
+`metrics` → `montecarlo` → `design`, `identify` → `cli`; `roads` are the inputs
+(`tests/test_architecture.py` checks the order).
 """
 
 from . import control as control
@@ -13,15 +14,18 @@ from . import flow as flow
 from . import fluids as fluids
 from . import hydraulics as hydraulics
 from . import hysteresis as hysteresis
+from . import identify as identify
 from . import magnetics as magnetics
 from . import metrics as metrics
 from . import montecarlo as montecarlo
 from . import parallel as parallel
+from . import road_grid as road_grid
 from . import rig as rig
 from . import roads as roads
 from . import vehicles as vehicles
 from . import weighting as weighting
 from .montecarlo import StudyResult as StudyResult
+from .road_grid import RoadGrid as RoadGrid
 from .montecarlo import study as study
 from .simulate import SimulationResult as SimulationResult
 from .simulate import simulate as simulate
