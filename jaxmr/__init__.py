@@ -19,14 +19,14 @@ from . import magnetics as magnetics
 from . import metrics as metrics
 from . import montecarlo as montecarlo
 from . import parallel as parallel
-from . import road_grid as road_grid
 from . import rig as rig
+from . import road_grid as road_grid
 from . import roads as roads
 from . import vehicles as vehicles
 from . import weighting as weighting
 from .montecarlo import StudyResult as StudyResult
-from .road_grid import RoadGrid as RoadGrid
 from .montecarlo import study as study
+from .road_grid import RoadGrid as RoadGrid
 from .simulate import SimulationResult as SimulationResult
 from .simulate import simulate as simulate
 from .simulate import stable_substeps as stable_substeps
