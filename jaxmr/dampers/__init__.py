@@ -25,7 +25,9 @@ from .elastomer_mount import ElastomerMount as ElastomerMount
 from .field import AbstractFieldModel as AbstractFieldModel
 from .field import CircuitField as CircuitField
 from .field import FieldTable as FieldTable
+from .field import ForceSurface as ForceSurface
 from .field import TabulatedField as TabulatedField
+from .field import TabulatedForce as TabulatedForce
 from .flow_mode import FlowMode as FlowMode
 from .friction import SealFriction as SealFriction
 from .gap_profile import AbstractGapProfile as AbstractGapProfile

@@ -1,4 +1,4 @@
-r"""How a piston valve obtains the flux density in its pole gaps, $B(x, i)$.
+r"""How a piston valve obtains its pole flux densities $B(x, i)$ and its field force.
 
 A `jaxmr.dampers.piston.PistonValve` evaluates its pole fields through its `field` model:
 
@@ -9,10 +9,20 @@ A `jaxmr.dampers.piston.PistonValve` evaluates its pole fields through its `fiel
   geometry at that moment, and returns the valve with a `FieldTable`. An unprepared
   `TabulatedField` refuses to be evaluated (`ValueError`): building a table at every
   evaluation would be slow, and a table kept from an earlier geometry would be wrong.
-- `FieldTable`: the prepared table, cubic in both axes.
+- `FieldTable`: the prepared table, cubic in both axes, odd in current and extrapolated
+  along its last slope beyond the current limit.
+- `TabulatedForce(travel_limit, current_limit, velocity_limit, n_travel, n_current,
+  n_velocity)`: the grid settings of a force surface. `PistonValve.prepare()` builds a
+  `ForceSurface`: the valve's exact field force $F(x, v, i)$ (the slice sum of
+  `PistonValve.slice_force`, seal friction excluded) on a grid in travel × the stretched
+  velocity $w = \operatorname{asinh}(v/v_s)$ × a stretched current, with its exact
+  derivatives at every node.
 
-A vehicle simulation evaluates the damper millions of times, so the engines use the table;
-the exact solve serves design studies and checks.
+A vehicle simulation evaluates the damper millions of times, so the engines use a table
+(the force surface is the fastest: one stencil gather and a few multiply-adds per
+evaluation); the exact solve serves design studies and checks. Both tables are built
+inside the traced computation from the valve's geometry at that moment, so gradients with
+respect to every design parameter flow through their construction.
 """
 
 from __future__ import annotations
@@ -25,7 +35,7 @@ import jax
 import jax.numpy as jnp
 
 from .._fields import AbstractModel, FloatLike, positive, quantity
-from .._numerics import catmull_rom
+from .._numerics import catmull_rom, cubic_hermite
 
 if TYPE_CHECKING:
     from .piston import PistonValve
@@ -40,6 +50,11 @@ class AbstractFieldModel(AbstractModel):
         `(2, valve.slices_per_pole)`, at travel `x` [m] and effective current [A]."""
 
     @abc.abstractmethod
+    def field_force(self, valve: PistonValve, x, v, current):
+        """The valve's field force [N] (no seal friction) at travel `x` [m], velocity `v`
+        [m/s] and effective current `current` [A]."""
+
+    @abc.abstractmethod
     def prepare(self, valve: PistonValve) -> AbstractFieldModel:
         """This field model ready for many evaluations of `valve`."""
 
@@ -49,6 +64,9 @@ class CircuitField(AbstractFieldModel):
 
     def flux_density(self, valve, x, current):
         return valve.solved_flux_density(x, current)
+
+    def field_force(self, valve, x, v, current):
+        return valve.slice_force(x, v, self.flux_density(valve, x, current))
 
     def prepare(self, valve):
         """Nothing to prepare: the circuit is solved at each evaluation."""
@@ -60,11 +78,14 @@ class FieldTable(AbstractFieldModel):
 
     The grid spans travel $x \in [-x_{max}, x_{max}]$ and effective current
     $i \in [0, i_{max}]$; Catmull–Rom cubics ($C^1$) interpolate in $x$ then $i$, and
-    inputs outside the grid are clamped. What is tabulated is the secant $B/i$ (at
+    travel outside the grid is clamped. What is tabulated is the secant $B/i$ (at
     $i = 0$ its limit $\partial B/\partial i$), which varies slowly where the fluid's
     permeability falls with the field, so $B = i \cdot (B/i)$ keeps the steep low-current
-    rise exact in form. Built by `TabulatedField.prepare` (from a valve's geometry at
-    that moment: edit the valve, then prepare it again).
+    rise exact in form. Outside the current grid the map follows the circuit's symmetry
+    and saturation: it is odd in current, $B(x, -i) = -B(x, i)$ (the circuit is linear in
+    the sign of $N i$), and beyond $i_{max}$ it continues along the tangent at $i_{max}$
+    (the saturated slope), not along the secant. Built by `TabulatedField.prepare` (from a
+    valve's geometry at that moment: edit the valve, then prepare it again).
 
     **Fields:** `travel_limit` $x_{max}$ [m], `current_limit` $i_{max}$ [A], `values`
     [T/A] (the secant B/i) of shape `(n_travel, n_current, 2, slices_per_pole)`.
@@ -77,8 +98,19 @@ class FieldTable(AbstractFieldModel):
     def flux_density(self, valve, x, current):
         n_x, n_i = self.values.shape[:2]
         u = (x + self.travel_limit) * ((n_x - 1) / (2.0 * self.travel_limit))
-        w = current * ((n_i - 1) / self.current_limit)
-        return current * catmull_rom(catmull_rom(self.values, u), w)
+        size = jnp.abs(current)
+        secants = catmull_rom(self.values, u)  # (n_current, 2, slices) at this travel
+        inside = current * catmull_rom(secants, size * ((n_i - 1) / self.current_limit))
+        # beyond i_max: the tangent dB/di = s + i ds/di at i_max (the end slope of the
+        # secant's Catmull-Rom is the one-sided difference)
+        step = self.current_limit / (n_i - 1)
+        end = self.current_limit * secants[-1]
+        tangent = secants[-1] + self.current_limit * (secants[-1] - secants[-2]) / step
+        beyond = jnp.sign(current) * (end + tangent * (size - self.current_limit))
+        return jnp.where(size > self.current_limit, beyond, inside)
+
+    def field_force(self, valve, x, v, current):
+        return valve.slice_force(x, v, self.flux_density(valve, x, current))
 
     def prepare(self, valve):
         """Already prepared: the table itself."""
@@ -96,17 +128,13 @@ class TabulatedField(AbstractFieldModel):
     n_current: int = eqx.field(static=True, default=16)
 
     def __check_init__(self):
-        for name in ("n_travel", "n_current"):
-            n = getattr(self, name)
-            if not isinstance(n, int) or n < 2:
-                raise ValueError(f"{name} must be an integer ≥ 2; got {n!r}")
+        _check_sizes(self, ("n_travel", "n_current"))
 
     def flux_density(self, valve, x, current):
-        raise ValueError(
-            "this PistonValve's field is a TabulatedField that has not been built: call "
-            "valve.prepare() first (jaxmr.simulate and jaxmr.rig.prescribed_motion do), "
-            "or use field=CircuitField() for the exact solve at every evaluation"
-        )
+        raise _unprepared("TabulatedField")
+
+    def field_force(self, valve, x, v, current):
+        raise _unprepared("TabulatedField")
 
     def prepare(self, valve):
         """The `FieldTable` of `valve`: one batched circuit solve on the grid (compiled
@@ -115,16 +143,187 @@ class TabulatedField(AbstractFieldModel):
         return _solve_table(self, valve)
 
 
+def _unprepared(kind):
+    return ValueError(
+        f"this PistonValve's field is a {kind} that has not been built: call "
+        "valve.prepare() first (jaxmr.simulate and jaxmr.rig.prescribed_motion do), "
+        "or use field=CircuitField() for the exact solve at every evaluation"
+    )
+
+
+def _check_sizes(model, names):
+    for name in names:
+        n = getattr(model, name)
+        if not isinstance(n, int) or n < 2:
+            raise ValueError(f"{name} must be an integer ≥ 2; got {n!r}")
+
+
+def _nodes(travel_limit, current_limit, n_travel, n_current, valve, current_scale=None):
+    """Grid nodes (travels [m], currents [A]) and the exact flux densities B [T] and
+    their current slopes dB/di [T/A] there, shape `(n_travel, n_current, 2, slices)`.
+    The currents are uniform, or uniform in asinh(i/current_scale) with a scale [A]."""
+    xs = jnp.linspace(-travel_limit, travel_limit, n_travel)
+    cs = jnp.linspace(0.0, current_limit, n_current)
+    if current_scale is not None:
+        u_max = jnp.arcsinh(current_limit / current_scale)
+        cs = current_scale * jnp.sinh(jnp.linspace(0.0, u_max, n_current))
+
+    def solve(x, i):
+        return jax.jvp(lambda c: valve.solved_flux_density(x, c), (i,), (jnp.ones_like(i),))
+
+    b, slope = jax.vmap(jax.vmap(solve, (None, 0)), (0, None))(xs, cs)
+    return xs, cs, b, slope
+
+
+def _table(travel_limit, current_limit, cs, b, slope):
+    """The `FieldTable` of the node solves: secants B/i, dB/di at i = 0."""
+    positive_i = cs[None, :, None, None] > 0
+    secants = jnp.where(positive_i, b / jnp.where(positive_i, cs[None, :, None, None], 1.0),
+                        slope)  # fmt: skip
+    return FieldTable(travel_limit, current_limit, secants)
+
+
 @eqx.filter_jit
 def _solve_table(grid: TabulatedField, valve: PistonValve) -> FieldTable:
     """The secants B/i of `valve` on the grid of `grid` (`FieldTable`)."""
-    xs = jnp.linspace(-grid.travel_limit, grid.travel_limit, grid.n_travel)
-    cs = jnp.linspace(0.0, grid.current_limit, grid.n_current)[1:]
+    _, cs, b, slope = _nodes(grid.travel_limit, grid.current_limit, grid.n_travel,
+                             grid.n_current, valve)  # fmt: skip
+    return _table(grid.travel_limit, grid.current_limit, cs, b, slope)
 
-    def secants(x):
-        b = jax.vmap(lambda i: valve.solved_flux_density(x, i))(cs)
-        zero = jnp.zeros((), dtype=cs.dtype)
-        slope0 = jax.jvp(lambda i: valve.solved_flux_density(x, i), (zero,), (zero + 1,))[1]
-        return jnp.concatenate([slope0[None], b / cs[:, None, None]])
 
-    return FieldTable(grid.travel_limit, grid.current_limit, jax.vmap(secants)(xs))
+class ForceSurface(AbstractFieldModel):
+    r"""The valve's field force $F(x, v, i)$ [N] tabulated from the exact slices, read with
+    one stencil gather.
+
+    **Grid.** Travel $x \in [-x_{max}, x_{max}]$, uniform, clamped outside. Current in the
+    stretched coordinate $u = \operatorname{asinh}(|i|/i_s)$, uniform on
+    $[0, \operatorname{asinh}(i_{max}/i_s)]$: the force is even in current (the yield
+    stress is even in $B$, and $B$ odd in $i$), and the nodes are dense at low current,
+    where the yield law's smoothed $|B|$ bends the force sharply; beyond $i_{max}$ the
+    force stays at its value at $i_{max}$ (keep the grid's `current_limit` at or above the
+    controller's `max_current`). Velocity in $w = \operatorname{asinh}(v/v_s)$ on
+    $[-w_{max}, w_{max}]$, $w_{max} = \operatorname{asinh}(v_{max}/v_s)$, with $v_s$ the
+    valve's `velocity_smoothing`: dense in the pre-yield band $|v| \lesssim v_s$ where the
+    force turns, sparse at speed, where it is nearly linear plus quadratic; beyond
+    $\pm v_{max}$ the force continues along its edge tangent in $v$.
+
+    **Read.** Every node holds $F$, $\partial F/\partial w$, $\partial F/\partial u$ and
+    $\partial^2 F/\partial w\,\partial u$ (per grid step; exact forward-mode derivatives of
+    the construction), so the read is a bicubic Hermite in $(w, u)$ and a Catmull–Rom cubic
+    in $x$ (`jaxmr._numerics.cubic_hermite`): one $4 \times 2 \times 2 \times 4$ block.
+    Built by `TabulatedForce.prepare`; `table` (a `FieldTable` of the same valve on the
+    uniform travel × current grid) answers `flux_density`.
+
+    **Fields:** `table` (`FieldTable`), `current_scale` $i_s$ [A], `velocity_scale` $v_s$
+    [m/s], `velocity_limit` $v_{max}$ [m/s], `values` [N] of shape
+    `(n_travel + 2, n_current, n_velocity, 4)` (the travel axis padded by one linearly
+    extrapolated row at each end).
+    """
+
+    table: FieldTable
+    current_scale: FloatLike = positive(unit="A")
+    velocity_scale: FloatLike = positive(unit="m/s")
+    velocity_limit: FloatLike = positive(unit="m/s")
+    values: FloatLike = quantity(unit="N")
+
+    def flux_density(self, valve, x, current):
+        return self.table.flux_density(valve, x, current)
+
+    def field_force(self, valve, x, v, current):
+        n_x, n_i, n_w = self.values.shape[0] - 2, self.values.shape[1], self.values.shape[2]
+        x_max, i_max = self.table.travel_limit, self.table.current_limit
+        ix, fx = _cell(jnp.clip((x + x_max) * ((n_x - 1) / (2.0 * x_max)), 0.0, n_x - 1.0), n_x)
+        u_max = jnp.arcsinh(i_max / self.current_scale)
+        u = jnp.arcsinh(jnp.minimum(jnp.abs(current), i_max) / self.current_scale)
+        ii, fi = _cell(u * ((n_i - 1) / u_max), n_i)
+        w_max = jnp.arcsinh(self.velocity_limit / self.velocity_scale)
+        v_in = jnp.clip(v, -self.velocity_limit, self.velocity_limit)
+        w = jnp.arcsinh(v_in / self.velocity_scale)
+        iw, fw = _cell((w + w_max) * ((n_w - 1) / (2.0 * w_max)), n_w)
+        zero = jnp.zeros((), ix.dtype)
+        block = jax.lax.dynamic_slice(self.values, (ix, ii, iw, zero), (4, 2, 2, 4))
+        # Catmull-Rom in x (the padded rows 0 and n_x + 1 extend the end pairs linearly)
+        n = cubic_hermite(block[1], 0.5 * (block[2] - block[0]), block[2],
+                          0.5 * (block[3] - block[1]), fx)[0]  # (2 currents, 2 velocities, 4)
+        # Hermite in w of (F, dF/di) at both current nodes, then Hermite in i of the value
+        # and of its w-slope
+        along_w = cubic_hermite(n[:, 0, 0::2], n[:, 0, 1::2], n[:, 1, 0::2], n[:, 1, 1::2], fw)
+        p = jnp.stack(along_w)  # (value | w-slope, 2 currents, F | dF/di)
+        f, df = cubic_hermite(p[:, 0, 0], p[:, 0, 1], p[:, 1, 0], p[:, 1, 1], fi)[0]
+        # beyond the velocity grid: the edge tangent dF/dv = dF/dw / (v_s cosh w_max), with
+        # v_s cosh w_max = sqrt(v_s² + v_max²) (a constant of the surface)
+        edge = jnp.sqrt(self.velocity_scale**2 + self.velocity_limit**2)
+        dfdv = df * ((n_w - 1) / (2.0 * w_max)) / edge
+        return f + jnp.where(v == v_in, 0.0, dfdv * (v - v_in))
+
+    def prepare(self, valve):
+        """Already prepared: the surface itself."""
+        return self
+
+
+def _cell(u, n):
+    """Cell index (0 … n − 2) and fraction of the grid coordinate `u` (not clamped)."""
+    i = jnp.clip(jnp.floor(u).astype(jnp.int32), 0, n - 2)
+    return i, u - i.astype(u.dtype)
+
+
+class TabulatedForce(AbstractFieldModel):
+    """Grid settings of a force surface (`ForceSurface`): `travel_limit` [m],
+    `current_limit` [A] and `velocity_limit` [m/s] bound the grid, `current_scale` [A]
+    stretches its current axis; `n_travel`, `n_current` and `n_velocity` (static ints ≥ 2)
+    are its sizes. `prepare(valve)` builds the `ForceSurface`. The defaults keep the
+    comfort metric of a quarter car with skyhook within 0.1 % of the exact slices on ISO
+    8608 class C and D roads (`tests/test_force_surface.py`)."""
+
+    travel_limit: FloatLike = positive(0.075, "m")
+    current_limit: FloatLike = positive(3.0, "A")
+    velocity_limit: FloatLike = positive(5.0, "m/s")
+    current_scale: FloatLike = positive(0.3, "A")
+    n_travel: int = eqx.field(static=True, default=31)
+    n_current: int = eqx.field(static=True, default=24)
+    n_velocity: int = eqx.field(static=True, default=49)
+
+    def __check_init__(self):
+        _check_sizes(self, ("n_travel", "n_current", "n_velocity"))
+
+    def flux_density(self, valve, x, current):
+        raise _unprepared("TabulatedForce")
+
+    def field_force(self, valve, x, v, current):
+        raise _unprepared("TabulatedForce")
+
+    def prepare(self, valve):
+        """The `ForceSurface` of `valve`: the circuit solved at every travel × current node,
+        then the exact slice force and its derivatives at every node (compiled once per
+        valve structure), differentiable with respect to every parameter of the valve."""
+        return _solve_surface(self, valve)
+
+
+@eqx.filter_jit
+def _solve_surface(grid: TabulatedForce, valve: PistonValve) -> ForceSurface:
+    """The force surface of `valve` on the grid of `grid` (`ForceSurface`)."""
+    x_max, i_max, i_s = grid.travel_limit, grid.current_limit, grid.current_scale
+    xs, cs, b, slope = _nodes(x_max, i_max, grid.n_travel, grid.n_current, valve, i_s)
+    scale = valve.velocity_smoothing
+    w_max = jnp.arcsinh(grid.velocity_limit / scale)
+    ws = jnp.linspace(-w_max, w_max, grid.n_velocity)
+    h_w = ws[1] - ws[0]
+    h_u = jnp.arcsinh(i_max / i_s) / (grid.n_current - 1)
+    di_du = (i_s * jnp.cosh(jnp.arcsinh(cs / i_s)) * h_u)[None, :, None, None]
+    slope = slope * di_du  # dB per grid step in u
+
+    def node(x, b, db, w):
+        def force_and_w_slope(bb):
+            force = lambda ww: valve.slice_force(x, scale * jnp.sinh(ww), bb)
+            return jax.jvp(force, (w,), (jnp.ones_like(w),))
+
+        (f, f_w), (f_i, f_wi) = jax.jvp(force_and_w_slope, (b,), (db,))
+        return jnp.stack([f, f_w * h_w, f_i, f_wi * h_w])
+
+    at_w = jax.vmap(node, (None, None, None, 0))
+    at_i = jax.vmap(at_w, (None, 0, 0, None))
+    values = jax.vmap(at_i, (0, 0, 0, None))(xs, b, slope, ws)
+    values = jnp.concatenate([2 * values[:1] - values[1:2], values,
+                              2 * values[-1:] - values[-2:-1]])  # fmt: skip
+    table = _solve_table(TabulatedField(x_max, i_max, grid.n_travel, grid.n_current), valve)
+    return ForceSurface(table, i_s, scale, grid.velocity_limit, values)

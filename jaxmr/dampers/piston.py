@@ -38,12 +38,15 @@ fixed-step engine sub-steps to stay stable (`jaxmr.simulate`).
 
 **Preparing.** `prepare()` returns the valve ready for many evaluations: a
 `TabulatedField` becomes a `FieldTable` solved from the valve's current geometry
-(`jaxmr.dampers.field`), and a `driver` receives the coil's own resistance and inductance.
+(`jaxmr.dampers.field`), a `TabulatedForce` becomes a `ForceSurface` (the exact slice
+force $F_{valve}$ on a grid in travel, velocity and current, so a simulation step only
+interpolates), and a `driver` receives the coil's own resistance and inductance.
 `jaxmr.simulate` and `jaxmr.rig.prescribed_motion` prepare the valve once per run, inside
-the traced computation. `force` on a valve that still needs preparing (a `TabulatedField`,
-or a driver whose coil constants are not yet resolved) raises `ValueError`; a valve with a
-`CircuitField` and no driver needs nothing and evaluates as it is. A prepared valve is a
-snapshot of its geometry: edit the unprepared valve, then prepare it.
+the traced computation. `force` on a valve that still needs preparing (a `TabulatedField`
+or `TabulatedForce`, or a driver whose coil constants are not yet resolved) raises
+`ValueError`; a valve with a `CircuitField` and no driver needs nothing and evaluates as
+it is. A prepared valve is a snapshot of its geometry: edit the unprepared valve, then
+prepare it.
 """
 
 from __future__ import annotations
@@ -61,7 +64,7 @@ from ..magnetics import MAX_FILL_FACTOR, Coil, piston_circuit
 from ..magnetics.materials import FrohlichKennelly
 from .base import AbstractMRDamper
 from .current import CurrentDynamics
-from .field import AbstractFieldModel, CircuitField, TabulatedField
+from .field import AbstractFieldModel, CircuitField, TabulatedField, TabulatedForce
 from .friction import SealFriction
 from .gap_profile import AbstractGapProfile
 
@@ -78,8 +81,10 @@ class PistonValve(AbstractMRDamper):
     - `wire_diameter` [m], `fill_factor` [-]: the coil wound in the window (it must fit).
     - `entry_loss`, `exit_loss` [-]: minor-loss coefficients (seed 000 §3.2).
     - `velocity_smoothing` v_s [m/s].
-    - `field`: how the pole fields are evaluated, `CircuitField()` (default) or
-      `TabulatedField(...)` (see `tabulated`); a prepared valve holds a `FieldTable`.
+    - `field`: how the pole fields are evaluated, `CircuitField()` (default),
+      `TabulatedField(...)` (see `tabulated`; a prepared valve holds a `FieldTable`) or
+      `TabulatedForce(...)` (see `force_surface`; prepared into a `ForceSurface`, the
+      field force itself tabulated).
     - `driver`: `CurrentDynamics` between command and field, or `None` for a current input
       applied directly. Its `resistance` and `inductance` are replaced by the coil's own
       (the inductance of the circuit at the bore centre) when the valve is prepared.
@@ -137,6 +142,19 @@ class PistonValve(AbstractMRDamper):
         table). `travel_limit` [m] and `current_limit` [A] bound the grid; `n_travel`,
         `n_current` are its sizes (static ints ≥ 2)."""
         grid = TabulatedField(travel_limit, current_limit, n_travel, n_current)
+        return dataclasses.replace(self, field=grid)
+
+    def force_surface(self, travel_limit=0.075, current_limit=3.0, velocity_limit=5.0,
+                      current_scale=0.3, n_travel=31, n_current=24, n_velocity=49):  # fmt: skip
+        """This valve with `field=TabulatedForce(...)` (unprepared: `prepare()` builds the
+        `ForceSurface`, the valve's field force on a grid in travel × asinh(v/v_s) ×
+        asinh(i/current_scale)). `travel_limit` [m], `current_limit` [A] and
+        `velocity_limit` [m/s] bound the grid, `current_scale` [A] stretches its current
+        axis; `n_travel`, `n_current`, `n_velocity` are its sizes (static ints ≥ 2). Keep
+        `current_limit` at or above the controller's `max_current`: beyond it the surface
+        holds its edge value."""
+        grid = TabulatedForce(travel_limit, current_limit, velocity_limit, current_scale,
+                              n_travel, n_current, n_velocity)  # fmt: skip
         return dataclasses.replace(self, field=grid)
 
     def _coil_driver(self):
@@ -235,11 +253,11 @@ class PistonValve(AbstractMRDamper):
 
     # --- flow ---------------------------------------------------------------------------
 
-    def _slices(self, x, current):
-        """(gap, length, yield stress) of every slice along the piston, pole–coil–pole."""
+    def _slices(self, x, b):
+        """(gap, length, yield stress) of every slice along the piston, pole–coil–pole, at
+        travel `x` [m] with pole flux densities `b` [T] (shape `(2, slices_per_pole)`)."""
         u, dl = self._slice_offsets()
         z1, z2 = self._pole_centres()
-        b = self.pole_flux_density(x, current)
         tau = self.fluid.yield_stress(b)
         n_coil = max(1, self.slices_per_pole // 2)
         uc = ((jnp.arange(n_coil, dtype=float) + 0.5) / n_coil - 0.5) * self.coil_length
@@ -255,9 +273,16 @@ class PistonValve(AbstractMRDamper):
 
     def field_force(self, x, v, current):
         """Valve force (plus the wall drag in shear mode) [N] against the motion at travel
-        `x` [m], velocity `v` [m/s] and effective current `current` [A]; no seal friction
-        (module docstring)."""
-        gaps, lengths, taus = self._slices(x, current)
+        `x` [m], velocity `v` [m/s] and effective current `current` [A]; no seal friction.
+        The `field` model evaluates it: the exact slices (`slice_force`) with its flux
+        densities, or a prepared `ForceSurface` read with one stencil gather."""
+        return self.field.field_force(self, x, v, current)
+
+    def slice_force(self, x, v, b):
+        """`field_force` [N] from the exact slices (module docstring) at travel `x` [m] and
+        velocity `v` [m/s], given the pole flux densities `b` [T] (shape
+        `(2, slices_per_pole)`, as `pole_flux_density` returns)."""
+        gaps, lengths, taus = self._slices(x, b)
         eta, rho = self.fluid.viscosity, self.fluid.density
         area = self.piston_area
         q = area * v
