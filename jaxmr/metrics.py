@@ -56,6 +56,17 @@ __all__ = [
 ]
 
 
+def _check_signal(signal):
+    """At least 2 samples along the last (time) axis, else `ValueError` (an empty or
+    one-sample signal has no mean over time)."""
+    n = jnp.shape(signal)[-1] if jnp.ndim(signal) else 0
+    if n < 2:
+        raise ValueError(
+            f"signal must have at least 2 samples along its last (time) axis; got shape "
+            f"{jnp.shape(signal)}"
+        )
+
+
 def _window(n_samples, dt, skip, dtype):
     """Weights 1 for samples at t >= skip, else 0 (works with traced dt, skip)."""
     t = jnp.arange(n_samples, dtype=dtype) * dt
@@ -81,6 +92,7 @@ def weighted_rms(signal, dt, weighting="Wk", skip=0.0, method="foh"):
     transient: ≈6 s for the 0.4 Hz high pass to settle to 1e-4).
     """
     check_range("skip", skip, 0.0, unit="s")
+    _check_signal(signal)
     y = apply_weighting(signal, dt, weighting, method)
     wts = jnp.broadcast_to(_window(y.shape[-1], dt, skip, y.dtype), y.shape)
     return safe_sqrt(jnp.sum(wts * y * y, axis=-1) / jnp.sum(wts, axis=-1))
@@ -98,6 +110,7 @@ def vdv(signal, dt, weighting="Wk", skip=0.0, method="foh"):
         ISO 2631-1:1997 §6.3 (fourth power vibration dose method).
     """
     check_range("skip", skip, 0.0, unit="s")
+    _check_signal(signal)
     y = apply_weighting(signal, dt, weighting, method)
     n = y.shape[-1]
     trap = jnp.ones((n,), y.dtype).at[0].set(0.5).at[-1].set(0.5)

@@ -270,3 +270,10 @@ def test_bad_inputs():
     for call, name in cases:
         with pytest.raises(ValueError, match=name):
             call()
+
+
+@pytest.mark.parametrize("signal", [np.zeros(0), np.zeros(1), np.zeros((3, 1))])
+def test_weighted_metrics_refuse_signals_without_a_time_axis(signal):
+    for metric in (metrics.weighted_rms, metrics.vdv):
+        with pytest.raises(ValueError, match="at least 2 samples"):
+            metric(signal, 1e-3)

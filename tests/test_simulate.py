@@ -202,3 +202,12 @@ def test_bad_arguments_raise():
         mr.QuarterCar(sprung_mass=-1.0)
     with pytest.raises(ValueError, match="tyre_stiffness"):
         mr.QuarterCar(tyre_stiffness=0.0)
+
+
+def test_a_nan_road_is_reported_not_returned_silently():
+    road = mr.roads.sine(amplitude=0.01, frequency=1.0, duration=0.2, dt=1e-3)
+    bad = eqx.tree_at(lambda r: r.height, road, road.height.at[50].set(jnp.nan))
+    out = run(CAR, LINEAR, bad, save=False)
+    assert not np.isfinite(float(out.weighted_rms_acceleration))
+    assert out.result == mr.engines.RESULTS.nonfinite_state
+    assert run(CAR, LINEAR, road, save=False).result == mr.engines.RESULTS.successful
