@@ -284,15 +284,17 @@ def simulate(
     is reported, not raised).
     """
     controller = as_controller(controller)
-    damper = damper.prepare()
     if road.t.shape[-1] < 2:
         raise ValueError(f"road must have at least 2 samples; got {road.t.shape[-1]}")
     if engine is None:
+        # before `prepare`: the probe prepares its own copy at trace time, so a concrete
+        # damper stays concrete there even when this call is traced
         engine = RK4Scan(substeps=stable_substeps(vehicle, damper, road.dt, controller))
     if not isinstance(engine, AbstractEngine):
         raise ValueError(
             f"engine must be a jaxmr.engines engine (RK4Scan or Diffrax); got {engine!r}"
         )
+    damper = damper.prepare()
     road = _from_rest(road)
     system = _System(vehicle, damper, controller, weighting_filter(weighting), road)
     traj = engine.integrate(system.field, system.init_state(), road.t, save=save)

@@ -211,3 +211,31 @@ def test_a_nan_road_is_reported_not_returned_silently():
     assert not np.isfinite(float(out.weighted_rms_acceleration))
     assert out.result == mr.engines.RESULTS.nonfinite_state
     assert run(CAR, LINEAR, road, save=False).result == mr.engines.RESULTS.successful
+
+
+def test_default_engine_works_on_roads_built_inside_jit():
+    # the natural batched call: concrete car, damper and controller, roads drawn inside jit
+    nds = mr.dampers.DisplacementSensitive(velocity_smoothing=0.01).tabulated(
+        n_travel=9, n_current=6
+    )
+    sky = mr.control.Skyhook(gain=15.0)
+
+    def comfort(key):
+        road = mr.roads.iso8608("C", speed=20.0, duration=0.3, dt=1e-3, key=key)
+        return mr.simulate(CAR, nds, road, sky, save=False).weighted_rms_acceleration
+
+    keys = jax.random.split(jax.random.key(1), 2)
+    batched = jax.jit(jax.vmap(comfort))(keys)
+    n = stable_substeps(CAR, nds, 1e-3, sky)
+    for k, value in zip(keys, batched, strict=True):
+        road = mr.roads.iso8608("C", speed=20.0, duration=0.3, dt=1e-3, key=k)
+        one = mr.simulate(CAR, nds, road, sky, engine=RK4Scan(n), save=False)
+        assert float(value) == pytest.approx(float(one.weighted_rms_acceleration), rel=1e-10)
+    # a traced damper cannot be probed: the error says what to pass
+    with pytest.raises(ValueError, match="engine=jaxmr.engines.RK4Scan"):
+        jax.jit(lambda c: comfort_of(mr.dampers.Linear(damping=c)))(1500.0)
+
+
+def comfort_of(damper):
+    road = mr.roads.sine(amplitude=0.01, frequency=1.0, duration=0.1, dt=1e-3)
+    return mr.simulate(CAR, damper, road).weighted_rms_acceleration
