@@ -120,15 +120,6 @@ def check_fields(model) -> None:
         check_range(f.name, value, low, high, low_open=low_open, high_open=high_open, unit=unit)
 
 
-def field_unit(model_or_class, name: str) -> str:
-    """The declared unit of field `name` ('' when it has none)."""
-    for f in dataclasses.fields(model_or_class):
-        if f.name == name:
-            spec = f.metadata.get(_RANGE)
-            return spec[4] if spec else ""
-    raise ValueError(f"{type(model_or_class).__name__} has no field {name!r}")
-
-
 class AbstractModel(eqx.Module):
     """Base of every physical model: validates its declared `quantity` fields on
     construction. Subclasses add cross-field checks in their own `__check_init__`."""
