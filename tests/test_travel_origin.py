@@ -6,10 +6,15 @@ stopped from full extension) at the travels each feeds its damper, and the
 prescribed-motion rig over time; the absorber, the damper with end stops, is integrated in
 every system. The force must stay finite, and no end stop may fire inside the stroke: every damper
 sees its travel from mid-stroke, extension positive (`jaxmr.dampers.base`).
+
+The compressible twin tube (seed 002) is stiff (its check valves tie two chambers with
+microsecond time constants), so wherever it is integrated it takes implicit Kvaerno3
+steps (`IMPLICIT`), as its docstring prescribes, instead of explicit RK4.
 """
 
 from __future__ import annotations
 
+import diffrax
 import equinox as eqx
 import jax
 import jax.numpy as jnp
@@ -19,6 +24,7 @@ import pytest
 from jaxmr import hysteresis, rig
 from jaxmr.dampers import (
     BypassAbsorber,
+    CompressibleTwinTube,
     DisplacementSensitive,
     ElastomerMount,
     FlowMode,
@@ -26,7 +32,7 @@ from jaxmr.dampers import (
     MixedMode,
     TwinTubeBypass,
 )
-from jaxmr.engines import RESULTS, RK4Scan
+from jaxmr.engines import RESULTS, Diffrax, RK4Scan
 from jaxmr.roads import Road, bump
 from jaxmr.simulate import probe_motion, simulate, stable_substeps
 from jaxmr.vehicles import EngineMount3DOF, HalfCar, ImpactRig, QuarterCar
@@ -35,6 +41,7 @@ DT = 1e-3
 
 DAMPERS = {
     "BypassAbsorber": BypassAbsorber,
+    "CompressibleTwinTube": CompressibleTwinTube,
     "TwinTubeBypass": TwinTubeBypass,
     "DisplacementSensitive": lambda: DisplacementSensitive().tabulated(),
     "MixedMode": lambda: MixedMode().tabulated(),
@@ -46,6 +53,15 @@ DAMPERS = {
     "BoucWen": hysteresis.BoucWen,
     "SpencerBoucWen": hysteresis.SpencerBoucWen.spencer1997,
 }
+
+
+def _implicit_engine():
+    """Kvaerno3 with a PI step controller (diffrax's advice for stiff problems)."""
+    controller = diffrax.PIDController(rtol=1e-4, atol=1e-4, pcoeff=0.3, icoeff=0.3, dtmax=0.01)
+    return Diffrax(solver=diffrax.Kvaerno3(), stepsize_controller=controller, max_steps=200_000)
+
+
+IMPLICIT = {"CompressibleTwinTube"}  # dampers integrated with `_implicit_engine`
 
 
 def _zero_road(duration):
@@ -132,7 +148,8 @@ def test_every_damper_on_the_prescribed_motion_rig(name):
     """A sine of ±30 mm about mid-stroke (the travel origin), 1 Hz, zero current."""
     damper = DAMPERS[name]()
     m = rig.sine_motion(0.03, 1.0, 1.0, 2e-3)
-    hist = rig.prescribed_motion(damper, m.t, m.x, 0.0, v=m.v)
+    engine = _implicit_engine() if name in IMPLICIT else None
+    hist = rig.prescribed_motion(damper, m.t, m.x, 0.0, v=m.v, engine=engine)
     _check_no_stop_inside(damper, np.asarray(hist.x), np.asarray(hist.force))
 
 
@@ -151,3 +168,26 @@ def test_absorber_in_the_impact_rig_uses_the_whole_stroke():
     mid = (stroke > 1e-3) & (stroke < float(rig_.stroke) - 1e-3)
     assert mid.sum() > 50
     assert np.all((force[mid] > 150.0) & (force[mid] < 600.0)), force[mid].max()
+
+
+@pytest.mark.parametrize("system", ["QuarterCar", "ImpactRig"])
+def test_compressible_twin_tube_simulated_at_zero_current(system):
+    """The stiff damper, integrated (implicit steps) in the car over the bump and in the
+    impact rig from full extension: it stays inside its 114 mm stroke, its force stays
+    finite, and in the rig the travel starts at +S/2 of the rig and compresses (its
+    1 kN open-valve force brakes the mass within a few millimetres, so only the start of
+    the stroke is asserted)."""
+    damper = CompressibleTwinTube()
+    make_vehicle, make_road = SYSTEMS[system]
+    vehicle, road = make_vehicle(), make_road()
+    out = eqx.filter_jit(simulate)(vehicle, damper, road, engine=_implicit_engine())
+    assert out.result == RESULTS.successful
+    x = np.asarray(out.suspension_travel)
+    assert np.all(np.isfinite(np.asarray(out.damper_force))) and np.all(np.isfinite(x))
+    assert np.all(np.abs(x) < 0.5 * float(damper.stroke))
+    if system == "ImpactRig":
+        half = 0.5 * float(vehicle.stroke)
+        assert x[0] == pytest.approx(half, abs=1e-12)
+        assert np.all(x <= half + 1e-6) and x.min() < half - 5e-3  # compressed from +S/2
+    else:
+        assert np.ptp(x) > 1e-3  # the bump moved the damper
