@@ -277,8 +277,9 @@ def _b_gap_current_slope(p):
 def test_second_derivatives_match_finite_differences():
     # the force surface's current slope is built with jax.jvp and then differentiated with
     # respect to the design: the design gradient of dB/dI (a second derivative of the
-    # solve) against central differences of the exact first derivative, in saturation
-    assert_grad_matches_fd(_b_gap_current_slope, params(current=3.0), rtol=1e-5)
+    # solve) against central differences of the exact first derivative, in saturation;
+    # jitted once, so that the 20 difference points run one compiled program
+    assert_grad_matches_fd(jax.jit(_b_gap_current_slope), params(current=3.0), rtol=1e-5)
 
 
 def test_differentiated_solve_has_no_host_callback():
@@ -290,10 +291,11 @@ def test_differentiated_solve_has_no_host_callback():
         b = lambda c: mg.gap_flux_density(circuit, TURNS * c, throw=False)
         return jax.jvp(b, (i,), (jnp.ones_like(i),))[1]
 
-    text = jax.jit(jax.grad(slope)).lower(3.0).as_text()
-    assert "callback" not in text
-    np.testing.assert_allclose(jax.grad(slope)(3.0), jax.grad(
-        lambda i: _b_gap_current_slope(params(current=i, cone_angle=0.05)))(3.0), rtol=1e-12)
+    lowered = jax.jit(jax.grad(slope)).lower(3.0)
+    assert "callback" not in lowered.as_text()
+    reference = jax.jit(jax.grad(
+        lambda i: _b_gap_current_slope(params(current=i, cone_angle=0.05))))(3.0)
+    np.testing.assert_allclose(lowered.compile()(3.0), reference, rtol=1e-12)
 
 
 def test_model_numbers_are_array_leaves():
