@@ -173,7 +173,7 @@ def calibration_rows(rows):
 def circuit_rows(rows, data):
     c = mount_circuit()
     currents = jnp.asarray([0.4, 0.8, 1.2, 1.6, 2.0])
-    sol = jax.vmap(lambda i: c.solve(MOUNT_TURNS * i))(currents)
+    sol = jax.jit(jax.vmap(lambda i: c.solve(MOUNT_TURNS * i)))(currents)
     b = np.asarray(sol.flux_density)
     data["circuit"] = {"currents": np.asarray(currents).tolist(), "B": b.tolist()}
     row(rows, "gap flux density at 2 A, 440 turns [T]", 0.89, float(b[-1, 2]), "reproduced",
@@ -189,21 +189,24 @@ def circuit_rows(rows, data):
 # ------------------------------------------------------------------ the engine system
 
 
-def engine_runs(mount, freqs, amplitudes, controller, dt):
-    """A function road → (a_e, a_b, current) histories, one row per (frequency, F0)."""
+def engine_runs(mount, freqs, amplitudes, controllers, dt):
+    """A function road → [(a_e, a_b, current) histories, one row per (frequency, F0)] for
+    each of `controllers` (same structure: one compiled program serves them all, at the
+    sub-steps of the stiffest)."""
     make = lambda f, a: mr.vehicles.EngineMount3DOF(force_amplitude=a, engine_frequency=f)
     vehicles = eqx.filter_vmap(make)(jnp.asarray(freqs), jnp.asarray(amplitudes))
-    sub = stable_substeps(make(max(freqs), F0), mount, dt, controller)
+    sub = max(stable_substeps(make(max(freqs), F0), mount, dt, c) for c in controllers)
+    return lambda rd: [[np.asarray(a) for a in _engine_run(vehicles, mount, c, rd, sub)]
+                       for c in controllers]  # fmt: skip
 
-    @eqx.filter_jit
-    def run(vs, rd):
-        out = eqx.filter_vmap(lambda v: simulate(v, mount, rd, controller,
-                                                 engine=RK4Scan(sub)))(vs)
-        w = 2 * jnp.pi * vs.engine_frequency[:, None]
-        force = vs.force_amplitude[:, None] * jnp.sin(w * rd.t[None, :])
-        return (force - out.damper_force) / ENGINE_MASS, out.sprung_acceleration, out.current
 
-    return lambda rd: [np.asarray(a) for a in run(vehicles, rd)]
+@eqx.filter_jit
+def _engine_run(vehicles, mount, controller, rd, sub):
+    out = eqx.filter_vmap(lambda v: simulate(v, mount, rd, controller,
+                                             engine=RK4Scan(sub)))(vehicles)  # fmt: skip
+    w = 2 * jnp.pi * vehicles.engine_frequency[:, None]
+    force = vehicles.force_amplitude[:, None] * jnp.sin(w * rd.t[None, :])
+    return (force - out.damper_force) / ENGINE_MASS, out.sprung_acceleration, out.current
 
 
 def _rms(a, window):
@@ -222,24 +225,26 @@ def engine_rows(rows, quick, data):
     zero = mr.roads.Road(t=jnp.arange(n + 1, dtype=float) * dt, height=jnp.zeros(n + 1),
                          velocity=jnp.zeros(n + 1), dt=dt)  # fmt: skip
     road = mr.roads.filtered_white_noise("C", 6.0, t_road, dt, jax.random.key(1))
-    ctrl = mr.control.Controller(mr.control.OnOffGroundhook(on_current=2.0,
-                                 switch_scale=1e-4), max_current=I_MAX,
-                                 current_smoothing=0.01)  # fmt: skip
+    # no control is the on-off law switching to 0 A (the same compiled program)
+    ctrls = [mr.control.Controller(mr.control.OnOffGroundhook(on_current=on,
+                                   switch_scale=1e-4), max_current=I_MAX,
+                                   current_smoothing=0.01) for on in (0.0, 2.0)]  # fmt: skip
+    labels = ("no control", "on-off")
     static = slice(n // 2, None)  # the last half: past the start-up transient
     after = slice(int(round(0.5 / dt)), None)
     f_all, a_all = freqs + (35.0,), (F0,) * len(freqs) + (0.0,)  # + the road alone
     res = {}
     for mount_name, mount in (("re-derived", rederived()),
                               ("Table 3", mr.dampers.ElastomerMount())):  # fmt: skip
-        for label, c in (("no control", None), ("on-off", ctrl)):
-            sim = engine_runs(mount, f_all, a_all, c, dt)
-            a_e, a_b, cur = sim(zero)
-            r = res[f"{mount_name}, {label}"] = {
+        sim = engine_runs(mount, f_all, a_all, ctrls, dt)
+        for label, (a_e, a_b, cur) in zip(labels, sim(zero), strict=True):
+            res[f"{mount_name}, {label}"] = {
                 "static_T": 20 * np.log10(_rms(a_e[:-1], static) / _rms(a_b[:-1], static)),
                 "on_fraction_static": np.mean(cur[:-1, static] > 0.5 * I_MAX, axis=1)}
-            if mount_name == "Table 3" and quick:
-                continue
-            a_e, a_b, cur = sim(road)
+        if mount_name == "Table 3" and quick:
+            continue
+        for label, (a_e, a_b, _) in zip(labels, sim(road), strict=True):
+            r = res[f"{mount_name}, {label}"]
             r["road_a_b"] = _rms(a_b, after)[:-1]
             r["road_only_a_b"] = float(_rms(a_b, after)[-1])
             r["road_T"] = 20 * np.log10(_rms(a_e, after) / _rms(a_b, after))[:-1]

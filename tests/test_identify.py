@@ -14,7 +14,7 @@ from helpers import assert_grad_matches_fd
 import jaxmr as mr
 from jaxmr import cli, identify
 from jaxmr.identify.fit import _objective
-from jaxmr.identify.loss import engines_for, force_variance
+from jaxmr.identify.loss import engines_for, force_variance, model_forces
 
 STATELESS = mr.engines.RK4Scan(substeps=1)
 
@@ -122,6 +122,26 @@ def test_loss_gradient_matches_finite_differences():
     u0 = space.to_unconstrained(np.asarray(space.get(start))) + np.array([0.3, -0.4, 0.5, 0.2])
     g, _ = assert_grad_matches_fd(f, u0, rtol=1e-5, atol=1e-9)
     assert np.all(np.abs(g) > 0)
+
+
+def test_model_forces_batches_equal_grids_and_keeps_the_order():
+    """Histories of one length and engine run as one vmapped rig run: each force equals
+    that history's own `prescribed_motion`, in the order given, with a history of
+    another length and one with another engine in between (Dahl: a model with state)."""
+    model = mr.hysteresis.Dahl()
+    short = _bingham_histories(model, [0.5, 1.5])
+    m = mr.rig.sine_motion(0.004, 2.0, 1.5, 4e-3)
+    long = identify.synthetic(model, m, [1.0], engine=STATELESS)
+    histories = [short[0], long[0], short[1], short[0]]
+    engines = [STATELESS, STATELESS, STATELESS, mr.engines.RK4Scan(substeps=2)]
+    got = model_forces(model, histories, engines)
+    for f, h, e in zip(got, histories, engines, strict=True):
+        ref = mr.rig.prescribed_motion(model, h.t, h.x, h.current, v=h.v, engine=e,
+                                       throw=False).force  # fmt: skip
+        np.testing.assert_allclose(f, ref, rtol=1e-12, atol=1e-9)
+    assert got[0].shape == got[2].shape != got[1].shape
+    assert not np.allclose(got[0], got[2])  # two currents, two forces
+    assert not np.array_equal(got[0], got[3])  # one more sub-step, another engine
 
 
 # ------------------------------------------------------------------ fits

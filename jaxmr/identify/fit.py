@@ -185,7 +185,11 @@ def fit(
     # optax mixes its integer step count with floats; allow that under strict promotion.
     with jax.numpy_dtype_promotion("standard"):
         for opt, stepper, count in phases:
-            states = jax.vmap(opt.init)(us)
+            # optax's initial states hold weakly typed scalars that its updates return
+            # strongly typed: made strong here, the first step's compiled program serves
+            # every later step (it was compiled twice, about 40 s each for a mount)
+            states = jax.tree.map(lambda a: jnp.asarray(a, dtype=a.dtype),
+                                  jax.vmap(opt.init)(us))  # fmt: skip
             for _ in range(count):
                 us, states, losses = stepper(us, states, opt, *args)
                 record.append(np.asarray(losses))
