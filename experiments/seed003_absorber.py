@@ -7,7 +7,8 @@ Seed: `003_819d0bc0e180f5e1.txt`. Run:
 It prints one table (paper, jaxmr, difference, status) and writes `DIR/seed003.json` and,
 with matplotlib, `DIR/seed003_static.png`, `DIR/seed003_braking.png` and
 `DIR/seed003_schedule.png`. `--quick` runs the same rows on fewer braking cases, a
-shorter run and one optimiser step (CI).
+shorter run and one optimiser step (CI), starting from the schedule the full mode found
+(`seed003_braking.OPTIMISED_SCHEDULE`; `--start neutral` starts it from scratch).
 
 **Beyond the paper: one current schedule for 11–125 J.** Seed 003 sets its gain $K_p$ of
 $i = K_p x$ or $i = K_p x^2$ per impact from the energy (eq. 14). Here one schedule
@@ -463,6 +464,9 @@ def main(argv=None):
     ap.add_argument("--quick", action="store_true", help="fewer braking runs, one step")
     ap.add_argument("--out", default="results/seed003", help="output folder")
     ap.add_argument("--steps", type=int, default=None, help="Adam steps (40; quick: 1)")
+    ap.add_argument("--start", choices=("neutral", "stored"), default=None,
+                    help="the schedule's start: NEUTRAL_START or the stored optimum of the "
+                         "full mode, OPTIMISED_SCHEDULE (default: neutral; quick: stored)")
     args = ap.parse_args(argv)
     out = pathlib.Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -480,7 +484,9 @@ def main(argv=None):
     print(f"{len(train_runs)} + {len(rest_runs)} braking runs, {substeps} sub-steps: "
           f"{time.time() - start:.1f} s")  # fmt: skip
     steps = args.steps if args.steps is not None else (1 if args.quick else 40)
-    begin = braking.NEUTRAL_START
+    start_name = args.start or ("stored" if args.quick else "neutral")
+    begin = braking.OPTIMISED_SCHEDULE if start_name == "stored" else braking.NEUTRAL_START
+    print(f"schedule start: {start_name} {list(begin)}")
     with jax.numpy_dtype_promotion("standard"):  # optax's step counter is an int32
         coefficients, history, (train_aux, grad) = optimise(step, train_arrays, steps, begin,
                                                             0.1)  # fmt: skip
@@ -516,6 +522,7 @@ def main(argv=None):
             coefficients=np.asarray(coefficients).tolist(),
             objective_history=history,
             start=list(begin),
+            start_name=start_name,
             steps=steps,
             features="(1, s, s², u, s·u, u²), s = x2/S, u = v2/(1 m/s)",
         ),

@@ -80,6 +80,14 @@ class ImpactLaw(AbstractDemandLaw):
 # end of the stroke, whatever the speed (a smoothed K_p x law, not fitted to anything).
 NEUTRAL_START = (-1.0, 2.0, 0.0, 0.0, 0.0, 0.0)
 
+# The schedule the full mode found (`python experiments/seed003_absorber.py`: 40 Adam steps
+# of 0.1 from NEUTRAL_START over the 8 range cases, 88 and 134 kg, 11–125 J; objective
+# 0.4392 -> 0.3286, still falling by about 0.1 % a step at the end, so near but not at a
+# minimum). `--quick` starts from it, so that CI shows this schedule on its cases; it is
+# an optimiser's output, not a constant fitted to a paper number.
+OPTIMISED_SCHEDULE = (-2.0559110790599266, 1.9911048700379317, 0.5023853986694269,
+                      -0.39102531797284906, 0.4562023236793056, 0.28170379425618947)
+
 
 def controller(law):
     return Controller(law, max_current=MAX_CURRENT, current_smoothing=0.02)

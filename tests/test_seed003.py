@@ -131,6 +131,11 @@ def test_schedule_beats_both_paper_laws_on_the_same_cases(report):
         assert data["schedule_comparison"][law]["objective"] == pytest.approx(mean[law])
     history = data["schedule"]["objective_history"]
     assert mean["schedule"] == pytest.approx(min(history))
+    # the quick run starts from the schedule the full mode optimised over all 8 range
+    # cases; before its own step it already beats both laws on the quick cases
+    assert data["schedule"]["start_name"] == "stored"
+    np.testing.assert_allclose(data["schedule"]["start"], braking.OPTIMISED_SCHEDULE)
+    assert all(history[0] < mean[law] for law in ("Kp*x", "Kp*x^2")), (history, mean)
 
 
 def test_schedule_objective_gradient_matches_finite_difference(report):
