@@ -68,7 +68,6 @@ shock (§4.2.2, no data) is a 50 mm haversine bump 1 m long at 10 m/s; the rando
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import pathlib
@@ -83,6 +82,7 @@ import scipy.optimize as so
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 import nds_mrd_calibration as calibration  # noqa: E402
+from reproduction import TOLERANCE, command_line, fmt, pyplot, row  # noqa: E402
 
 import jaxmr as mr  # noqa: E402
 from jaxmr import control, metrics, roads  # noqa: E402
@@ -91,7 +91,6 @@ from jaxmr.magnetics import materials  # noqa: E402
 from jaxmr.montecarlo import PASSIVE_DAMPING, nds_skyhook  # noqa: E402
 
 SEED = "000_671a6a7141e06b7b"
-TOLERANCE = 0.10
 SPEED, CENTRE, END = calibration.SPEED, calibration.CENTRE, calibration.END
 GAIN_0A = calibration.GAIN_TARGETS[0.0]
 F_CENTRE_0A = calibration.FORCE_TARGETS[(0.0, CENTRE)]
@@ -104,16 +103,6 @@ POSITION_GAINS = {"NDS-MRD + skyhook": 0.0, "NDS-MRD + position skyhook (k_x=+1)
 REFERENCE_TRAVEL = 0.03  # m, the cylindrical zone's half length
 CLAIM_MARGIN = 0.01  # a "significant" reduction (§5) is at least 1 % below the conventional
 BUMP_STOP_STIFFNESS = 2e5  # N/m, assumed (a stiff elastomer stop) at QuarterCar's ±60 mm
-
-
-def row(rows, key, quantity, paper, model, unit, status=None, why=""):
-    """Append one table row; `status=None` grades a prediction against TOLERANCE."""
-    diff = None if paper is None or model is None else model - paper
-    rel = None if diff is None or paper == 0 else diff / abs(paper)
-    if status is None:
-        status = "reproduced" if rel is not None and abs(rel) <= TOLERANCE else "not reproduced"
-    rows.append(dict(key=key, quantity=quantity, paper=paper, jaxmr=model, difference=diff,
-                     relative_difference=rel, unit=unit, status=status, why=why))  # fmt: skip
 
 
 TRAVELS = np.linspace(-0.06, 0.06, 25)  # m: the MTS stroke, 5 mm apart (0 and 60 mm on it)
@@ -493,12 +482,8 @@ def field_curves(mts, carlson):
 
 
 def figures(out, mts, field, histories, results):
-    try:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-    except ImportError:
+    plt = pyplot()
+    if plt is None:
         return []
     files = []
     fig, ax = plt.subplots(figsize=(6, 4))
@@ -554,19 +539,9 @@ def _save(fig, path):
     return path.name
 
 
-def _fmt(v):
-    return "—" if v is None else f"{v:.4g}"
-
-
 def main(argv=None):
     """Run the reproduction (`--quick`, `--out DIR`); returns the report dict."""
-    jax.config.update("jax_enable_x64", True)
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true", help="shorter roads (CI)")
-    ap.add_argument("--out", default="results/seed000", help="output folder")
-    args = ap.parse_args(argv)
-    out = pathlib.Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    args, out = command_line(argv, __doc__, "results/seed000", "shorter roads (CI)")
     start, cpu = time.time(), time.process_time()
     clock = lambda: f"{time.time() - start:.1f} s ({time.process_time() - cpu:.1f} s CPU)"  # noqa: E731
     rows = []
@@ -597,7 +572,7 @@ def table(rows):
     head = f"{'key':<27} {'quantity':<64} {'paper':>8} {'jaxmr':>8} {'diff':>8}  status"
     lines = [head, "-" * len(head)]
     for r in rows:
-        numbers = " ".join(f"{_fmt(r[k]):>8}" for k in ("paper", "jaxmr", "difference"))
+        numbers = " ".join(f"{fmt(r[k]):>8}" for k in ("paper", "jaxmr", "difference"))
         lines.append(f"{r['key']:<27} {r['quantity'][:64]:<64} {numbers}  {r['status']}")
     return "\n".join(lines)
 

@@ -41,9 +41,9 @@ plastic viscosity (the Carreau thinning γ̇_c = 1000 1/s, n = 0.9 of
 
 from __future__ import annotations
 
-import argparse
 import json
 import pathlib
+import sys
 import time
 
 import diffrax
@@ -53,14 +53,16 @@ import jax.numpy as jnp
 import numpy as np
 from scipy.optimize import brentq
 
-from jaxmr import metrics, rig
-from jaxmr.dampers.compressible_twin_tube import SEED002_COMPRESSIBLE, with_current
-from jaxmr.engines import Diffrax, RK4Scan
-from jaxmr.fluids import SEED002_THINNING, CarreauThinning
-from jaxmr.magnetics import rail_valve
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+from reproduction import TOLERANCE, command_line, print_rows, pyplot, row  # noqa: E402
+
+from jaxmr import metrics, rig  # noqa: E402
+from jaxmr.dampers.compressible_twin_tube import SEED002_COMPRESSIBLE, with_current  # noqa: E402
+from jaxmr.engines import Diffrax, RK4Scan  # noqa: E402
+from jaxmr.fluids import SEED002_THINNING, CarreauThinning  # noqa: E402
+from jaxmr.magnetics import rail_valve  # noqa: E402
 
 SEED = "002_46911dd6aab2d8e5"
-TOLERANCE = 0.10
 DT = 2e-3  # sample interval of every run [s]
 DURATION = 3.0  # every run lasts 3 s (one compiled runner for all of them)
 AMPLITUDES = (0.015, 0.025)  # m (Figs. 9, 10)
@@ -85,16 +87,6 @@ def engine():
     steps of at most 10 ms; the states are written at the samples by dense output."""
     controller = diffrax.PIDController(rtol=1e-4, atol=1e-4, pcoeff=0.3, icoeff=0.3, dtmax=0.01)
     return Diffrax(solver=diffrax.Kvaerno3(), stepsize_controller=controller, max_steps=200_000)
-
-
-def row(rows, key, quantity, paper, model, unit, status=None, why=""):
-    """Append one table row; `status=None` grades a prediction against TOLERANCE."""
-    diff = None if paper is None or model is None else model - paper
-    rel = None if diff is None or paper == 0 else diff / abs(paper)
-    if status is None:
-        status = "reproduced" if rel is not None and abs(rel) <= TOLERANCE else "not reproduced"
-    rows.append(dict(key=key, quantity=quantity, paper=paper, jaxmr=model, difference=diff,
-                     relative_difference=rel, unit=unit, status=status, why=why))  # fmt: skip
 
 
 # ------------------------------------------------------------------------------ runs
@@ -442,13 +434,8 @@ def current_drive_steps():
 
 
 def figures(out, t, runs, force, loops, currents):
-    try:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-    except ImportError:
-        print("matplotlib not installed: figures skipped (pip install matplotlib)")
+    plt = pyplot()
+    if plt is None:
         return []
     last = t >= DURATION - 1.0 - 1e-9
     fig, axes = plt.subplots(1, 2, figsize=(10, 4))
@@ -489,19 +476,9 @@ def figures(out, t, runs, force, loops, currents):
     return ["seed002_loops.png", "seed002_equivalent.png", "seed002_steps.png"]
 
 
-def _fmt(x):
-    return "—" if x is None else f"{x:.4g}"
-
-
 def main(argv=None):
     """Run the reproduction (`--quick`, `--out DIR`); returns the report dict."""
-    jax.config.update("jax_enable_x64", True)
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true", help="three currents, no current drive")
-    ap.add_argument("--out", default="results/seed002", help="output folder")
-    args = ap.parse_args(argv)
-    out = pathlib.Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    args, out = command_line(argv, __doc__, "results/seed002", "three currents, no current drive")
     start = time.time()
     rows = []
     field_info = field_rows(rows)
@@ -551,10 +528,7 @@ def main(argv=None):
         wall_time_s=time.time() - start,
     )  # fmt: skip
     (out / "seed002.json").write_text(json.dumps(report, indent=2))
-    print(f"{'quantity':<78} {'paper':>9} {'jaxmr':>9} {'diff':>9}  status")
-    for r in rows:
-        print(f"{r['quantity'][:78]:<78} {_fmt(r['paper']):>9} {_fmt(r['jaxmr']):>9} "
-              f"{_fmt(r['difference']):>9}  {r['status']}")  # fmt: skip
+    print_rows(rows)
     print(f"wrote {out / 'seed002.json'} in {time.time() - start:.1f} s")
     return report
 

@@ -45,7 +45,6 @@ row names the one it uses and the paper's figure energy beside it.
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import pathlib
@@ -58,7 +57,9 @@ import jax.numpy as jnp
 import numpy as np
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+import reproduction  # noqa: E402
 import seed003_braking as braking  # noqa: E402
+from reproduction import TOLERANCE, command_line, print_rows, pyplot  # noqa: E402
 
 from jaxmr import metrics, rig  # noqa: E402
 from jaxmr.control import impact_gain  # noqa: E402
@@ -69,20 +70,13 @@ from jaxmr.vehicles import GRAVITY  # noqa: E402
 
 AREA = 0.24e-3  # m², seed 003 §3 (rounded)
 ROD = math.sqrt(0.025**2 - 4.0 * AREA / math.pi)  # rod diameter giving that area, m
-TOLERANCE = 0.10
 # seed 003 §6 / eq. 12 coefficients per gap: F_fs [N], k_μf [N·s/m], k_τ [N/√A]
 EQ12 = {0.5e-3: (250.0, 830.0, 500.0), 0.25e-3: (400.0, 7500.0, 1000.0)}
 
 
-def row(rows, key, quantity, paper, model, unit, status=None, why="", energy=None):
-    """Append one table row; `status=None` grades a prediction against TOLERANCE."""
-    diff = None if paper is None or model is None else model - paper
-    rel = None if diff is None or paper == 0 else diff / abs(paper)
-    if status is None:
-        status = "reproduced" if rel is not None and abs(rel) <= TOLERANCE else "not reproduced"
-    rows.append(dict(key=key, quantity=quantity, paper=paper, jaxmr=model, difference=diff,
-                     relative_difference=rel, unit=unit, status=status, why=why,
-                     energy_definition=energy))  # fmt: skip
+def row(*args, energy=None, **kwargs):
+    """`reproduction.row` with the energy definition the row uses (module docstring)."""
+    reproduction.row(*args, energy_definition=energy, **kwargs)
 
 
 def paper_absorber(gap):
@@ -401,13 +395,8 @@ def schedule_comparison(rows, results):
 
 
 def figures(out, static, results, t, aux, coefficients):
-    try:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-    except ImportError:
-        print("matplotlib not installed: figures skipped (pip install matplotlib)")
+    plt = pyplot()
+    if plt is None:
         return []
     v, currents, curves = static
     fig, axes = plt.subplots(1, 2, figsize=(9, 3.5))
@@ -453,23 +442,17 @@ def figures(out, static, results, t, aux, coefficients):
     return ["seed003_static.png", "seed003_braking.png", "seed003_schedule.png"]
 
 
-def _fmt(x):
-    return "—" if x is None else f"{x:.4g}"
-
-
 def main(argv=None):
     """Run the reproduction (`--quick`, `--out DIR`); returns the report dict."""
-    jax.config.update("jax_enable_x64", True)
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true", help="fewer braking runs, one step")
-    ap.add_argument("--out", default="results/seed003", help="output folder")
-    ap.add_argument("--steps", type=int, default=None, help="Adam steps (40; quick: 1)")
-    ap.add_argument("--start", choices=("neutral", "stored"), default=None,
-                    help="the schedule's start: NEUTRAL_START or the stored optimum of the "
-                         "full mode, OPTIMISED_SCHEDULE (default: neutral; quick: stored)")
-    args = ap.parse_args(argv)
-    out = pathlib.Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    def options(ap):
+        ap.add_argument("--steps", type=int, default=None, help="Adam steps (40; quick: 1)")
+        ap.add_argument("--start", choices=("neutral", "stored"), default=None,
+                        help="the schedule's start: NEUTRAL_START or the stored optimum of "
+                             "the full mode, OPTIMISED_SCHEDULE (default: neutral; quick: "
+                             "stored)")  # fmt: skip
+
+    args, out = command_line(argv, __doc__, "results/seed003", "fewer braking runs, one step",
+                             options)  # fmt: skip
     start = time.time()
     rows = []
     section_3_2(rows)
@@ -534,10 +517,7 @@ def main(argv=None):
         wall_time_s=time.time() - start,
     )
     (out / "seed003.json").write_text(json.dumps(report, indent=2))
-    print(f"{'quantity':<78} {'paper':>9} {'jaxmr':>9} {'diff':>9}  status")
-    for r in rows:
-        print(f"{r['quantity'][:78]:<78} {_fmt(r['paper']):>9} {_fmt(r['jaxmr']):>9} "
-              f"{_fmt(r['difference']):>9}  {r['status']}")  # fmt: skip
+    print_rows(rows)
     print(f"wrote {out / 'seed003.json'} in {time.time() - start:.1f} s")
     return report
 
