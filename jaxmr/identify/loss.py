@@ -14,9 +14,9 @@ def model_forces(model, histories, engines):
     """The model's force history [N] along each of `histories` (list of arrays).
 
     Histories on grids of one length driven by one engine are run as one `vmap`ped rig
-    run (one scan in the compiled program instead of one per history: the program of a
-    joint fit of five loops compiles about five times faster); the forces come back in
-    the order of `histories`."""
+    run: one scan in the compiled program instead of one per history (the L-BFGS step of
+    seed 001's joint fit of five loops compiled in 15 s instead of 39.5 s). The forces
+    come back in the order of `histories`."""
     groups = {}
     for k, (h, e) in enumerate(zip(histories, engines, strict=True)):
         groups.setdefault((h.t.shape, _engine_key(e)), []).append(k)
