@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import importlib
 import os
+import pathlib
+import sys
 
 import jax
 import jax.numpy as jnp
@@ -57,3 +60,14 @@ def forced_cpu_devices_env(count, *, fast_compile=False):
     env["XLA_FLAGS"] = env.get("XLA_FLAGS", "") + flags
     env["JAX_PLATFORMS"] = "cpu"
     return env
+
+
+EXPERIMENTS = pathlib.Path(__file__).resolve().parents[1] / "experiments"
+
+
+def experiment(name):
+    """The script `experiments/<name>.py` as a module (imported once; the folder goes on
+    `sys.path`, where the scripts find their shared helpers)."""
+    if str(EXPERIMENTS) not in sys.path:
+        sys.path.insert(0, str(EXPERIMENTS))
+    return importlib.import_module(name)

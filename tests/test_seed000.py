@@ -3,17 +3,13 @@ its explanations rest on."""
 
 from __future__ import annotations
 
-import importlib
 import json
 import math
-import pathlib
-import sys
 
 import pytest
+from helpers import experiment
 
-EXPERIMENTS = pathlib.Path(__file__).resolve().parents[1] / "experiments"
-sys.path.insert(0, str(EXPERIMENTS))
-script = importlib.import_module("seed000_nds")
+script = experiment("seed000_nds")
 
 STATUSES = {"reproduced", "calibrated", "not reproduced", "jaxmr only"}
 ROWS = [

@@ -2,15 +2,14 @@
 magnetic circuit, the on–off body law, polynomial laws of array fields, the joint refit
 of Table 3 laws and the reproduction script in quick mode."""
 
-import importlib.util
 import json
 import math
-import pathlib
 
 import equinox as eqx
 import jax.numpy as jnp
 import numpy as np
 import pytest
+from helpers import experiment
 from scipy.integrate import solve_ivp
 
 import jaxmr as mr
@@ -21,17 +20,6 @@ from jaxmr.engines import RK4Scan
 from jaxmr.magnetics import MU0
 from jaxmr.magnetics.mount_circuit import MOUNT_TURNS, mount_circuit
 from jaxmr.vehicles import Measurements
-
-ROOT = pathlib.Path(__file__).resolve().parents[1]
-
-
-def _experiment():
-    path = ROOT / "experiments" / "seed001_mount.py"
-    spec = importlib.util.spec_from_file_location("seed001_mount", path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
 
 # ------------------------------------------------------------------ circuit
 
@@ -174,7 +162,7 @@ def test_current_polynomial_sets_every_node_of_an_array_field():
 def test_joint_refit_of_table3_laws_recovers_within_uncertainty():
     """Loops from the paper's (sign-restored) γ law at Table 3's five currents, 2 % noise:
     the joint fit of its four coefficients lands within 4 Gauss–Newton standard errors."""
-    truth = _experiment().truth_laws()
+    truth = experiment("seed001_mount").truth_laws()
     gamma_only = identify.CurrentPolynomial(base=truth.at(0.8), names=("gamma",),
                                             coefficients=truth.coefficients[:1])  # fmt: skip
     engine = RK4Scan(8)
@@ -195,7 +183,7 @@ def test_joint_refit_of_table3_laws_recovers_within_uncertainty():
 
 
 def test_experiment_quick(tmp_path):
-    report = _experiment().main(["--quick", "--out", str(tmp_path)])
+    report = experiment("seed001_mount").main(["--quick", "--out", str(tmp_path)])
     saved = json.loads((tmp_path / "seed001_mount.json").read_text())
     assert saved["quick"] is True and len(saved["rows"]) == len(report["rows"])
     names = [r["quantity"] for r in report["rows"]]

@@ -4,10 +4,8 @@ and the reproduction script in quick mode."""
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import math
-import pathlib
 
 import equinox as eqx
 import jax
@@ -29,9 +27,8 @@ from jaxmr.magnetics import MU0, GapElement, LinearMaterial, SeriesCircuit, dyna
 from jaxmr.magnetics.circuit import incremental_inductance
 from jaxmr.magnetics.dynamics import FieldDynamics
 
-from .helpers import finite_difference
+from .helpers import experiment, finite_difference
 
-ROOT = pathlib.Path(__file__).resolve().parents[1]
 STATUSES = {"reproduced", "calibrated", "not reproduced", "jaxmr only"}
 
 
@@ -393,16 +390,8 @@ def test_quarter_car_explicit_and_implicit_engines_agree():
 # ------------------------------------------------------------------ the script
 
 
-def _experiment():
-    path = ROOT / "experiments" / "seed002_rail.py"
-    spec = importlib.util.spec_from_file_location("seed002_rail", path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
 def test_experiment_quick(tmp_path):
-    report = _experiment().main(["--quick", "--out", str(tmp_path)])
+    report = experiment("seed002_rail").main(["--quick", "--out", str(tmp_path)])
     saved = json.loads((tmp_path / "seed002.json").read_text())
     assert saved["quick"] is True and len(saved["rows"]) == len(report["rows"])
     rows = {r["key"]: r for r in report["rows"]}

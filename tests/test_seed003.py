@@ -2,23 +2,19 @@
 
 from __future__ import annotations
 
-import importlib
 import json
 import math
-import pathlib
-import sys
 
 import jax.numpy as jnp
 import numpy as np
 import pytest
+from helpers import experiment
 
 from jaxmr.control import PositionProportional
 from jaxmr.vehicles import GRAVITY, Measurements
 
-EXPERIMENTS = pathlib.Path(__file__).resolve().parents[1] / "experiments"
-sys.path.insert(0, str(EXPERIMENTS))
-braking = importlib.import_module("seed003_braking")
-absorber_script = importlib.import_module("seed003_absorber")
+braking = experiment("seed003_braking")
+absorber_script = experiment("seed003_absorber")
 
 ROWS = [
     "F_tau_c2_h=0.5mm", "F_tau_c3_h=0.5mm", "F_tau_c2_h=0.25mm", "F_tau_c3_h=0.25mm",

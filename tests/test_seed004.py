@@ -1,31 +1,20 @@
 """Seed 004 (Zambare et al.): the experiment in quick mode, and oracles of its new code
 (the analytical valve law, the band-limited white-noise road, the general design problem)."""
 
-import importlib.util
 import json
 import math
-import pathlib
 
 import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
+from helpers import experiment
 from scipy import signal
 
 import jaxmr as mr
 from jaxmr.design import BoundedParameters, FieldDesign
 
-ROOT = pathlib.Path(__file__).resolve().parents[1]
 MU0 = 4e-7 * math.pi
-
-
-def _experiment():
-    spec = importlib.util.spec_from_file_location(
-        "seed004_zambare", ROOT / "experiments" / "seed004_zambare.py"
-    )
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
 
 
 # ---------------------------------------------------------------------------------------
@@ -33,7 +22,7 @@ def _experiment():
 
 
 def test_experiment_quick(tmp_path):
-    exp = _experiment()
+    exp = experiment("seed004_zambare")
     report = exp.main(["--quick", "--out", str(tmp_path)])
     saved = json.loads((tmp_path / "seed004.json").read_text())
     assert len(saved["rows"]) == len(report["rows"])
