@@ -46,6 +46,7 @@ import pathlib
 import sys
 import time
 
+import diffrax
 import equinox as eqx
 import jax
 import jax.numpy as jnp
@@ -56,12 +57,8 @@ sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 from reproduction import TOLERANCE, command_line, print_rows, pyplot, row  # noqa: E402
 
 from jaxmr import metrics, rig  # noqa: E402
-from jaxmr.dampers.compressible_twin_tube import (  # noqa: E402
-    SEED002_COMPRESSIBLE,
-    implicit_engine,
-    with_current,
-)
-from jaxmr.engines import RK4Scan  # noqa: E402
+from jaxmr.dampers.compressible_twin_tube import SEED002_COMPRESSIBLE, with_current  # noqa: E402
+from jaxmr.engines import Diffrax, RK4Scan  # noqa: E402
 from jaxmr.fluids import SEED002_THINNING, CarreauThinning  # noqa: E402
 from jaxmr.magnetics import rail_valve  # noqa: E402
 
@@ -82,6 +79,14 @@ PAPER = dict(
     down=(5790.0, 1200.0, 0.29),  # Fig. 13b
     field=(1.75, 0.8),  # Fig. 4: 0.8 T at 1.75 A (FE)
 )
+
+
+def engine():
+    """Implicit adaptive steps for the stiff chamber equations (module docstring): Kvaerno3
+    with a PI controller (diffrax's advice for stiff problems, pcoeff = icoeff = 0.3),
+    steps of at most 10 ms; the states are written at the samples by dense output."""
+    controller = diffrax.PIDController(rtol=1e-4, atol=1e-4, pcoeff=0.3, icoeff=0.3, dtmax=0.01)
+    return Diffrax(solver=diffrax.Kvaerno3(), stepsize_controller=controller, max_steps=200_000)
 
 
 # ------------------------------------------------------------------------------ runs
@@ -127,7 +132,7 @@ def make_runner():
             base, (p["beta"], p["eddy"], p["resistance"], p["flow_index"], p["state0"]),
             is_leaf=lambda n: n is None,
         )  # fmt: skip
-        hist = rig.prescribed_motion(d, t, x, current, v=v, engine=implicit_engine(), throw=False)
+        hist = rig.prescribed_motion(d, t, x, current, v=v, engine=engine(), throw=False)
         b = jax.vmap(d.gap_flux_density)(current, hist.state)
         i = jax.vmap(d.coil_current)(current, hist.state)
         return hist.force, b, i
@@ -421,8 +426,7 @@ def current_drive_steps():
     for key, (before, after) in (("up", (0.0, 1.0)), ("down", (1.0, 0.0))):
         r = step_run(before, after)
         dd = with_current(d, before)
-        hist = rig.prescribed_motion(dd, t, r["x"], r["current"], v=r["v"],
-                                     engine=implicit_engine())
+        hist = rig.prescribed_motion(dd, t, r["x"], r["current"], v=r["v"], engine=engine())
         b = np.asarray(jax.vmap(dd.gap_flux_density)(r["current"], hist.state))
         i = np.asarray(jax.vmap(dd.coil_current)(r["current"], hist.state))
         out[key + "_current_drive"] = step_metrics(t, np.asarray(hist.force), b, i)

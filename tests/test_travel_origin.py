@@ -14,6 +14,7 @@ steps (`IMPLICIT`), as its docstring prescribes, instead of explicit RK4.
 
 from __future__ import annotations
 
+import diffrax
 import equinox as eqx
 import jax
 import jax.numpy as jnp
@@ -31,8 +32,7 @@ from jaxmr.dampers import (
     MixedMode,
     TwinTubeBypass,
 )
-from jaxmr.dampers.compressible_twin_tube import implicit_engine
-from jaxmr.engines import RESULTS, RK4Scan
+from jaxmr.engines import RESULTS, Diffrax, RK4Scan
 from jaxmr.roads import Road, bump
 from jaxmr.simulate import probe_motion, simulate, stable_substeps
 from jaxmr.vehicles import EngineMount3DOF, HalfCar, ImpactRig, QuarterCar
@@ -55,7 +55,13 @@ DAMPERS = {
 }
 
 
-IMPLICIT = {"CompressibleTwinTube"}  # dampers integrated with `implicit_engine`
+def _implicit_engine():
+    """Kvaerno3 with a PI step controller (diffrax's advice for stiff problems)."""
+    controller = diffrax.PIDController(rtol=1e-4, atol=1e-4, pcoeff=0.3, icoeff=0.3, dtmax=0.01)
+    return Diffrax(solver=diffrax.Kvaerno3(), stepsize_controller=controller, max_steps=200_000)
+
+
+IMPLICIT = {"CompressibleTwinTube"}  # dampers integrated with `_implicit_engine`
 
 
 def _zero_road(duration):
@@ -142,7 +148,7 @@ def test_every_damper_on_the_prescribed_motion_rig(name):
     """A sine of ±30 mm about mid-stroke (the travel origin), 1 Hz, zero current."""
     damper = DAMPERS[name]()
     m = rig.sine_motion(0.03, 1.0, 1.0, 2e-3)
-    engine = implicit_engine() if name in IMPLICIT else None
+    engine = _implicit_engine() if name in IMPLICIT else None
     hist = rig.prescribed_motion(damper, m.t, m.x, 0.0, v=m.v, engine=engine)
     _check_no_stop_inside(damper, np.asarray(hist.x), np.asarray(hist.force))
 
@@ -174,7 +180,7 @@ def test_compressible_twin_tube_simulated_at_zero_current(system):
     damper = CompressibleTwinTube()
     make_vehicle, make_road = SYSTEMS[system]
     vehicle, road = make_vehicle(), make_road()
-    out = eqx.filter_jit(simulate)(vehicle, damper, road, engine=implicit_engine())
+    out = eqx.filter_jit(simulate)(vehicle, damper, road, engine=_implicit_engine())
     assert out.result == RESULTS.successful
     x = np.asarray(out.suspension_travel)
     assert np.all(np.isfinite(np.asarray(out.damper_force))) and np.all(np.isfinite(x))

@@ -69,7 +69,7 @@ $P_i = P_0$, Q = 0, and the field demagnetised or at `initial_field_state` (`wit
 settles it at a current, so that a loop at constant current starts settled). The check
 valves make the state equations stiff (their open ports tie two chambers with time
 constants of microseconds): integrate with an implicit solver
-(`implicit_engine()`: Kvaerno3 steps, `jaxmr.engines.Diffrax`); explicit RK4 is stable below
+(`jaxmr.engines.Diffrax(solver=diffrax.Kvaerno3(), ...)`); explicit RK4 is stable below
 about 0.3 µs and within 1e-4 of the force at 0.125 µs (a quarter-car bump against
 Kvaerno3 at rtol 1e-7, `tests/test_seed002.py`).
 
@@ -100,7 +100,6 @@ Kvaerno3 at rtol 1e-7, `tests/test_seed002.py`).
 
 from __future__ import annotations
 
-import diffrax
 import equinox as eqx
 import jax.numpy as jnp
 import numpy as np
@@ -108,7 +107,6 @@ import numpy as np
 from .. import hydraulics
 from .._fields import FloatLike, check_fields, nonnegative, positive, quantity
 from .._validation import check_finite, check_less, concrete, float_array
-from ..engines import Diffrax
 from ..magnetics.dynamics import FieldDynamics
 from ..magnetics.rail_valve import rail_valve_dynamics
 from .base import AbstractDamper
@@ -319,17 +317,6 @@ class CompressibleTwinTube(AbstractDamper):
 
 SEED002_COMPRESSIBLE = CompressibleTwinTube()
 """The seed 002 reference damper (module docstring)."""
-
-
-def implicit_engine(rtol=1e-4, atol=1e-4, max_step=0.01) -> Diffrax:
-    """The engine this damper's stiff chamber equations need (module docstring): implicit
-    adaptive Kvaerno3 steps under a PI controller (diffrax's advice for stiff problems,
-    pcoeff = icoeff = 0.3), relative and absolute tolerances `rtol`, `atol` on the scaled
-    state, steps of at most `max_step` [s]; the states are written at the samples by dense
-    output."""
-    controller = diffrax.PIDController(rtol=rtol, atol=atol, pcoeff=0.3, icoeff=0.3,
-                                       dtmax=max_step)  # fmt: skip
-    return Diffrax(solver=diffrax.Kvaerno3(), stepsize_controller=controller, max_steps=200_000)
 
 
 def with_current(damper: CompressibleTwinTube, current) -> CompressibleTwinTube:
