@@ -54,6 +54,27 @@ def test_field_table_outside_its_current_grid(table):
     assert float(slope) == pytest.approx(float(exact_slope), rel=1e-9)
 
 
+def test_force_surface_field_table_reuses_its_node_solves(surface):
+    # the surface's table is built from the surface's own node solves (asinh-stretched
+    # currents): exact at a node, within 1e-3 of the circuit between nodes and in both
+    # regions beyond its current grid (odd in current, the saturated tangent past 3 A)
+    table = surface.field.table
+    assert table.current_scale is not None
+    assert table.values.shape[:2] == surface.field.peak_field.shape
+    u_max = np.arcsinh(3.0 / float(table.current_scale))
+    node = float(table.current_scale) * np.sinh(u_max * 5 / (table.values.shape[1] - 1))
+    currents = jnp.array([node, 0.013, 0.21, 0.77, 1.9, 2.8, -1.3])
+    for x in (0.0, 0.0317):
+        b_exact, b_surf = pole_field(NDS, x, currents), pole_field(surface, x, currents)
+        np.testing.assert_allclose(b_surf[0], b_exact[0], rtol=1e-9 if x == 0.0 else 1e-3)
+        np.testing.assert_allclose(b_surf, b_exact, rtol=1e-3)
+    beyond = jnp.array([3.5, 4.0])
+    np.testing.assert_allclose(pole_field(surface, 0.0, beyond), pole_field(NDS, 0.0, beyond),
+                               rtol=0.02)  # fmt: skip
+    edge = pole_field(surface, 0.0, jnp.array([3.0 - 1e-9, 3.0 + 1e-9]))
+    assert abs(float(edge[1] - edge[0])) < 1e-8
+
+
 def test_force_surface_is_the_solve_at_its_nodes(surface):
     assert isinstance(surface.field, ForceSurface)
     n_w = surface.field.values.shape[2]

@@ -123,25 +123,43 @@ class FieldTable(AbstractFieldModel):
     (the saturated slope), not along the secant. Built by `TabulatedField.prepare` (from a
     valve's geometry at that moment: edit the valve, then prepare it again).
 
+    The current nodes are uniform in $i$, or, with a `current_scale` $i_s$, uniform in
+    $\operatorname{asinh}(i/i_s)$ (the nodes of a `ForceSurface`, whose table reuses the
+    surface's own node solves).
+
     **Fields:** `travel_limit` $x_{max}$ [m], `current_limit` $i_{max}$ [A], `values`
     [T/A] (the secant B/i) of shape `(n_travel, n_current, 2, slices_per_pole)`,
-    `unconverged_nodes` [-] (how many node solves of its construction did not converge).
+    `unconverged_nodes` [-] (how many node solves of its construction did not converge),
+    `current_scale` $i_s$ [A] (`None`: uniform current nodes).
     """
 
     travel_limit: FloatLike = positive(unit="m")
     current_limit: FloatLike = positive(unit="A")
     values: FloatLike = quantity(unit="T/A")
     unconverged_nodes: FloatLike = nonnegative(0.0)
+    current_scale: FloatLike | None = positive(None, "A")
+
+    def _current_coordinate(self, size):
+        """The current grid coordinate (0 … n_current − 1) of `size` = |i| [A]."""
+        n_i = self.values.shape[1]
+        if self.current_scale is None:
+            return size * ((n_i - 1) / self.current_limit)
+        u_max = jnp.arcsinh(self.current_limit / self.current_scale)
+        return jnp.arcsinh(size / self.current_scale) * ((n_i - 1) / u_max)
 
     def flux_density(self, valve, x, current):
         n_x, n_i = self.values.shape[:2]
         u = (x + self.travel_limit) * ((n_x - 1) / (2.0 * self.travel_limit))
         size = jnp.abs(current)
         secants = catmull_rom(self.values, u)  # (n_current, 2, slices) at this travel
-        inside = current * catmull_rom(secants, size * ((n_i - 1) / self.current_limit))
+        inside = current * catmull_rom(secants, self._current_coordinate(size))
         # beyond i_max: the tangent dB/di = s + i ds/di at i_max (the end slope of the
-        # secant's Catmull-Rom is the one-sided difference)
-        step = self.current_limit / (n_i - 1)
+        # secant's Catmull-Rom is the one-sided difference over the last node step)
+        if self.current_scale is None:
+            step = self.current_limit / (n_i - 1)
+        else:
+            u_max = jnp.arcsinh(self.current_limit / self.current_scale)
+            step = self.current_limit - self.current_scale * jnp.sinh(u_max * (n_i - 2) / (n_i - 1))
         end = self.current_limit * secants[-1]
         tangent = secants[-1] + self.current_limit * (secants[-1] - secants[-2]) / step
         beyond = jnp.sign(current) * (end + tangent * (size - self.current_limit))
@@ -225,12 +243,12 @@ def _nodes(travel_limit, current_limit, n_travel, n_current, valve, current_scal
     return xs, cs, b, slope, jnp.sum(~converged).astype(b.dtype)
 
 
-def _table(travel_limit, current_limit, cs, b, slope, unconverged):
+def _table(travel_limit, current_limit, cs, b, slope, unconverged, current_scale=None):
     """The `FieldTable` of the node solves: secants B/i, dB/di at i = 0."""
     positive_i = cs[None, :, None, None] > 0
     secants = jnp.where(positive_i, b / jnp.where(positive_i, cs[None, :, None, None], 1.0),
                         slope)  # fmt: skip
-    return FieldTable(travel_limit, current_limit, secants, unconverged)
+    return FieldTable(travel_limit, current_limit, secants, unconverged, current_scale)
 
 
 @eqx.filter_jit
@@ -261,8 +279,8 @@ class ForceSurface(AbstractFieldModel):
     $\partial^2 F/\partial w\,\partial u$ (per grid step; exact forward-mode derivatives of
     the construction), so the read is a bicubic Hermite in $(w, u)$ and a Catmull–Rom cubic
     in $x$ (`jaxmr._numerics.cubic_hermite`): one $4 \times 2 \times 2 \times 4$ block.
-    Built by `TabulatedForce.prepare`; `table` (a `FieldTable` of the same valve on the
-    uniform travel × current grid) answers `flux_density`.
+    Built by `TabulatedForce.prepare`; `table` (the `FieldTable` of the same node solves,
+    on the surface's travel × stretched-current grid) answers `flux_density`.
 
     **Fit check** (`fit`): `peak_field` holds the largest pole $|B|$ of every node,
     read bilinearly in $(x, u)$ in the cell the force read uses (exact at the nodes), so
@@ -391,6 +409,7 @@ def _solve_surface(grid: TabulatedForce, valve: PistonValve) -> ForceSurface:
     h_w = ws[1] - ws[0]
     h_u = jnp.arcsinh(i_max / i_s) / (grid.n_current - 1)
     di_du = (i_s * jnp.cosh(jnp.arcsinh(cs / i_s)) * h_u)[None, :, None, None]
+    table = _table(x_max, i_max, cs, b, slope, unconverged, i_s)
     slope = slope * di_du  # dB per grid step in u
 
     def node(x, b, db, w):
@@ -406,5 +425,4 @@ def _solve_surface(grid: TabulatedForce, valve: PistonValve) -> ForceSurface:
     values = jax.vmap(at_i, (0, 0, 0, None))(xs, b, slope, ws)
     values = jnp.concatenate([2 * values[:1] - values[1:2], values,
                               2 * values[-1:] - values[-2:-1]])  # fmt: skip
-    table = _solve_table(TabulatedField(x_max, i_max, grid.n_travel, grid.n_current), valve)
     return ForceSurface(table, i_s, scale, grid.velocity_limit, values, peak, unconverged)
