@@ -16,7 +16,9 @@ gradient (the gradient's peak includes the forward's; both include compilation).
   memory does not grow with the number of roads; the wall time includes road synthesis
   and compilation. Once 240 s (twice the target) have passed, the remaining chunks are
   not run but extrapolated from the mean chunk time after the first (the table says so).
-  `--quick` runs the same code on 200 roads of 1 s, no target.
+  `--quick` runs the same code on 200 roads of 1 s, no target. The road batch of each
+  chunk is sharded over one CPU device per core (at most 8), as `jaxmr study` and
+  `jaxmr design` run it (`jaxmr.parallel`: XLA runs one device's scan on one thread).
 """
 
 import os
@@ -29,9 +31,12 @@ _CHILD = "JAXMR_SCALING_CHILD"
 
 def child(spec):
     """One point in this process: `spec` = {"kind": "point"|"montecarlo", ...}."""
+    import jax
+
+    if spec.get("devices", 1) > 1:  # before JAX starts its CPU backend
+        jax.config.update("jax_num_cpu_devices", spec["devices"])
     import engines
     import equinox as eqx
-    import jax
     import jax.numpy as jnp
 
     import jaxmr as mr
@@ -66,11 +71,13 @@ def montecarlo(spec, car, damper, controller, engine, base_mib):
 
     import jaxmr as mr
 
+    mesh = mr.parallel.batch_mesh() if jax.device_count() > 1 else None
+
     @eqx.filter_jit
     def chunk(keys, d):
         roads = jax.vmap(lambda k: mr.roads.iso8608("C", speed=20.0, duration=spec["duration"],
                                                     dt=engines.DT, key=k))(keys)  # fmt: skip
-        out = mr.montecarlo.simulate_batch(roads, car, d, controller, engine)
+        out = mr.montecarlo.simulate_batch(roads, car, d, controller, engine, mesh=mesh)
         return out.weighted_rms_acceleration
 
     keys = jax.random.split(jax.random.key(0), spec["roads"])
@@ -91,7 +98,8 @@ def montecarlo(spec, car, damper, controller, engine, base_mib):
             "without_compile_s": steady * len(starts), "chunks": len(starts),
             "extrapolated_chunks": missing,
             "mean_wk_rms": float(np.mean(np.concatenate(values))), "base_mib": base_mib,
-            "peak_mib": _common.peak_rss_mib(), "substeps": engine.substeps}  # fmt: skip
+            "peak_mib": _common.peak_rss_mib(), "substeps": engine.substeps,
+            "devices": jax.device_count()}  # fmt: skip
 
 
 def main(argv=None):
@@ -103,6 +111,7 @@ def main(argv=None):
     else:
         d0, batches, b0, durations = 1.0, (1, 8, 64, 512), 8, (1.0, 2.0, 5.0, 10.0)
         mc = {"roads": 10_000, "chunk": 1000, "duration": 10.0, "cap_s": 240.0}
+    mc["devices"] = min(8, os.cpu_count() or 1)
     points = [(b, d0) for b in batches] + [(b0, d) for d in durations if (b0, d) not in
                                            [(b, d0) for b in batches]]  # fmt: skip
     columns = ["batch", "road s", "forward s", "steps/s", "grad s", "grad / forward",
@@ -138,11 +147,11 @@ def main(argv=None):
     else:
         tables.append({"title": f"Monte Carlo: {mc['roads']:,} NDS-MRD + skyhook roads of "
                                 f"{mc['duration']:g} s, forward ({dtype})",
-                       "columns": ["roads", "road s", "chunk", "wall s (all)", "first chunk s",
-                                   "steady chunk s", "wall s without compile", "mean Wk RMS",
-                                   "peak MiB"],
-                       "rows": [[mc["roads"], mc["duration"], mc["chunk"], r["wall_s"],
-                                 r["first_chunk_s"], r["steady_chunk_s"],
+                       "columns": ["roads", "road s", "chunk", "devices", "wall s (all)",
+                                   "first chunk s", "steady chunk s", "wall s without compile",
+                                   "mean Wk RMS", "peak MiB"],
+                       "rows": [[mc["roads"], mc["duration"], mc["chunk"], r["devices"],
+                                 r["wall_s"], r["first_chunk_s"], r["steady_chunk_s"],
                                  r["without_compile_s"], r["mean_wk_rms"], r["peak_mib"]]],
                        "notes": ["roads synthesised inside each compiled chunk; wall time "
                                  "includes synthesis and the one compile"]})  # fmt: skip
