@@ -1,9 +1,13 @@
 """The package's layering: every module imports only modules of its own or a lower layer
 of the chain fluid → magnetics → flow → damper → vehicle → control → engine → rig,
-simulate → metric → study → design → cli, and no module imports itself back."""
+simulate → metric → study → design → cli, and no module imports itself back; and importing
+the package computes nothing with JAX."""
 
 import ast
+import os
 import pathlib
+import subprocess
+import sys
 
 import jaxmr
 
@@ -130,3 +134,15 @@ def test_no_import_cycles():
 def test_no_file_is_oversized():
     for p in ROOT.rglob("*.py"):
         assert len(p.read_text().splitlines()) <= 470, p
+
+
+def test_importing_jaxmr_leaves_the_cpu_device_count_to_the_command_line():
+    # `jaxmr design` and `jaxmr study` ask for one CPU device per core before JAX starts its
+    # backend (`jaxmr.cli._use_every_core`); a module constant computed with JAX at import
+    # would start it first and leave the main job's sharded road batch on one device
+    code = "import jaxmr, jaxmr.cli, jax; jaxmr.cli._use_every_core(); print(jax.device_count())"
+    env = {k: v for k, v in os.environ.items() if k != "XLA_FLAGS"}
+    env["JAXMR_CPU_DEVICES"] = "3"
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                         check=True)  # fmt: skip
+    assert out.stdout.split()[-1] == "3"

@@ -68,6 +68,7 @@ import math
 import equinox as eqx
 import jax
 import jax.numpy as jnp
+import numpy as np
 
 from .._fields import AbstractModel, FloatLike, nonnegative, positive, quantity
 from .._numerics import smooth_clip, smooth_ramp
@@ -85,11 +86,18 @@ def solid_core_eddy_conductance(conductivity, length):
     return conductivity * length / (8.0 * math.pi)
 
 
+def _log(x):
+    """ln x: NumPy for concrete numbers, so that the module constants built from these
+    conductances at import do not start JAX's backend (which would freeze its CPU device
+    count, `jaxmr.cli`); `jnp.log` for JAX arrays and tracers (gradients)."""
+    return jnp.log(x) if isinstance(x, jax.Array) else np.log(x)
+
+
 def _shell_integral(inner_radius, outer_radius):
     r"""$\int_{r_i}^{r_o} f^2\,\mathrm{d}r/r$ with $f = (r_o^2 - r^2)/(r_o^2 - r_i^2)$:
     $[r_o^4\ln(r_o/r_i) - r_o^2(r_o^2 - r_i^2) + (r_o^4 - r_i^4)/4]/(r_o^2 - r_i^2)^2$."""
     ri2, ro2 = inner_radius**2, outer_radius**2
-    num = ro2 * ro2 * jnp.log(outer_radius / inner_radius) - ro2 * (ro2 - ri2)
+    num = ro2 * ro2 * _log(outer_radius / inner_radius) - ro2 * (ro2 - ri2)
     return (num + 0.25 * (ro2 * ro2 - ri2 * ri2)) / (ro2 - ri2) ** 2
 
 
@@ -114,7 +122,7 @@ def yoke_eddy_conductance(conductivity, thickness, core_radius, inner_radius, ou
     check_positive("core_radius", core_radius, unit="m")
     check_less("core_radius", core_radius, "inner_radius", inner_radius, unit="m")
     check_less("inner_radius", inner_radius, "outer_radius", outer_radius, unit="m")
-    window = jnp.log(inner_radius / core_radius)
+    window = _log(inner_radius / core_radius)
     wall = _shell_integral(inner_radius, outer_radius)
     return conductivity * thickness / (6.0 * math.pi) * (0.25 + window + wall)
 
