@@ -17,7 +17,7 @@ gradient (the gradient's peak includes the forward's; both include compilation).
   and compilation. Once 240 s (twice the target) have passed, the remaining chunks are
   not run but extrapolated from the mean chunk time after the first (the table says so).
   `--quick` runs the same code on 200 roads of 1 s, no target. The road batch of each
-  chunk is sharded over one CPU device per core (at most 8), as `jaxmr study` and
+  chunk is sharded over `jaxmr.cli.cpu_devices()` CPU devices, as `jaxmr study` and
   `jaxmr design` run it (`jaxmr.parallel`: XLA runs one device's scan on one thread).
 """
 
@@ -111,7 +111,9 @@ def main(argv=None):
     else:
         d0, batches, b0, durations = 1.0, (1, 8, 64, 512), 8, (1.0, 2.0, 5.0, 10.0)
         mc = {"roads": 10_000, "chunk": 1000, "duration": 10.0, "cap_s": 240.0}
-    mc["devices"] = min(8, os.cpu_count() or 1)
+    from jaxmr.cli import cpu_devices
+
+    mc["devices"] = cpu_devices()
     points = [(b, d0) for b in batches] + [(b0, d) for d in durations if (b0, d) not in
                                            [(b, d0) for b in batches]]  # fmt: skip
     columns = ["batch", "road s", "forward s", "steps/s", "grad s", "grad / forward",

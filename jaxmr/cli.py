@@ -337,19 +337,25 @@ def _enable_compilation_cache():
     return path
 
 
+def cpu_devices():
+    """The CPU device count of `jaxmr design` and `jaxmr study`: one per core, at most 8, or
+    `JAXMR_CPU_DEVICES`."""
+    setting = os.environ.get("JAXMR_CPU_DEVICES", "")
+    try:
+        return int(setting) if setting else min(8, os.cpu_count() or 1)
+    except ValueError:
+        raise ConfigError(
+            f"JAXMR_CPU_DEVICES must be a positive integer; got {setting!r}"
+        ) from None
+
+
 def _use_every_core():
     """One JAX CPU device per core (at most 8, or `JAXMR_CPU_DEVICES`), so that a sharded
     road batch keeps every core busy: XLA runs a single device's scan on one thread. Set
     before JAX starts its backends; a user's own `XLA_FLAGS` device count is left alone."""
     if "xla_force_host_platform_device_count" in os.environ.get("XLA_FLAGS", ""):
         return
-    setting = os.environ.get("JAXMR_CPU_DEVICES", "")
-    try:
-        count = int(setting) if setting else min(8, os.cpu_count() or 1)
-    except ValueError:
-        raise ConfigError(
-            f"JAXMR_CPU_DEVICES must be a positive integer; got {setting!r}"
-        ) from None
+    count = cpu_devices()
     import jax
 
     try:

@@ -155,11 +155,8 @@ class FieldTable(AbstractFieldModel):
         inside = current * catmull_rom(secants, self._current_coordinate(size))
         # beyond i_max: the tangent dB/di = s + i ds/di at i_max (the end slope of the
         # secant's Catmull-Rom is the one-sided difference over the last node step)
-        if self.current_scale is None:
-            step = self.current_limit / (n_i - 1)
-        else:
-            u_max = jnp.arcsinh(self.current_limit / self.current_scale)
-            step = self.current_limit - self.current_scale * jnp.sinh(u_max * (n_i - 2) / (n_i - 1))
+        step = self.current_limit - _current_node(self.current_limit, n_i, self.current_scale,
+                                                  n_i - 2)  # fmt: skip
         end = self.current_limit * secants[-1]
         tangent = secants[-1] + self.current_limit * (secants[-1] - secants[-2]) / step
         beyond = jnp.sign(current) * (end + tangent * (size - self.current_limit))
@@ -224,16 +221,22 @@ def _check_sizes(model, names):
             raise ValueError(f"{name} must be an integer ≥ 2; got {n!r}")
 
 
+def _current_node(current_limit, n_current, current_scale, k):
+    """The current [A] of node `k` (0 … n_current − 1) of a grid on [0, current_limit]:
+    uniform, or uniform in asinh(i/current_scale) with a scale [A]."""
+    fraction = k / (n_current - 1)
+    if current_scale is None:
+        return current_limit * fraction
+    return current_scale * jnp.sinh(jnp.arcsinh(current_limit / current_scale) * fraction)
+
+
 def _nodes(travel_limit, current_limit, n_travel, n_current, valve, current_scale=None):
     """Grid nodes (travels [m], currents [A]), the exact flux densities B [T] and their
     current slopes dB/di [T/A] there, shape `(n_travel, n_current, 2, slices)`, and the
     number of node solves that did not converge (a float). The currents are uniform, or
     uniform in asinh(i/current_scale) with a scale [A]."""
     xs = jnp.linspace(-travel_limit, travel_limit, n_travel)
-    cs = jnp.linspace(0.0, current_limit, n_current)
-    if current_scale is not None:
-        u_max = jnp.arcsinh(current_limit / current_scale)
-        cs = current_scale * jnp.sinh(jnp.linspace(0.0, u_max, n_current))
+    cs = _current_node(current_limit, n_current, current_scale, jnp.arange(n_current))
 
     def solve(x, i):
         return jax.jvp(lambda c: valve.solved_field(x, c), (i,), (jnp.ones_like(i),),
