@@ -183,7 +183,8 @@ def test_sharded_simulation_loss_and_gradient_match_unsharded():
 # The design problem itself on 4 forced CPU devices: 1 class × 2 speeds × 3 realisations =
 # 6 roads of 0.5 s, padded to 8. One process evaluates it sharded (the default with several
 # devices), one unsharded, in parallel; each prints its loss, comfort, constraints and
-# gradient; the sharded one also checks the gradient against a central difference.
+# gradient; the sharded one also checks the gradient against a central difference and that
+# optimiser steps trace the loss and gradient no more.
 _DESIGN = _HEADER + textwrap.dedent(
     """
     grid = design.RoadGrid(classes=("C",), speeds=(10.0, 25.0), realisations=3, duration=0.5)
@@ -202,6 +203,16 @@ _DESIGN = _HEADER + textwrap.dedent(
         f = lambda x: float(design.loss_and_grad(problem, x)[0])
         out["fd"] = (f(u + h * d) - f(u - h * d)) / (2 * h)
         out["directional"] = float(jnp.dot(grad, d))
+        # optimiser steps reuse the compiled loss and gradient: the sharded gradient comes
+        # back replicated over the mesh, and a step that passed it on would trace again
+        traces = []
+        def listener(event, duration, fun_name=None, **kwargs):
+            if event == "/jax/core/compile/jaxpr_trace_duration" and fun_name == "loss_and_grad":
+                traces.append(duration)
+        jax.monitoring.register_event_duration_secs_listener(listener)
+        design.optimize(problem, steps=3, progress=False)
+        jax.monitoring.unregister_event_duration_listener(listener)
+        out["optimize_traces"] = len(traces)
     print("RESULT " + json.dumps(out))
     """
 )
@@ -226,3 +237,4 @@ def test_sharded_design_loss_and_gradient_match_unsharded():
     assert np.all(np.isfinite(gb)) and np.max(np.abs(gb)) > 0
     assert np.max(np.abs(ga - gb)) < 1e-12 * np.max(np.abs(gb)), (ga, gb)
     assert a["directional"] == pytest.approx(a["fd"], rel=2e-4, abs=1e-7)
+    assert a["optimize_traces"] == 0  # 3 sharded optimiser steps, no new trace

@@ -144,7 +144,11 @@ def _step(problem, optimizer, params, opt_state):
     with jax.numpy_dtype_promotion("standard"):
         updates, opt_state = optimizer.update(grad, opt_state, params)
         params = optax.apply_updates(params, updates)
-    return params, opt_state, loss, j, g
+    # A sharded loss returns its gradient, and so the new parameters, replicated over its
+    # mesh; the initial parameters are one uncommitted array. Bring the new ones back to
+    # that placement (as a checkpoint's are), so that every step calls the same compiled
+    # loss and gradient: a new input sharding would compile them again (a minute or more).
+    return jnp.asarray(np.asarray(params)), opt_state, loss, j, g
 
 
 def _record(step, loss, j, g):
