@@ -1,5 +1,6 @@
 """The design layer and the main job: gradients, optimisation, resume, held-out roads, CLI."""
 
+import dataclasses
 import json
 import math
 import sys
@@ -170,8 +171,14 @@ def test_problem_loss_compiles_once_for_new_designs_and_penalties(small):
     loss = eqx.filter_jit(eqx.debug.assert_max_traces(design.problem_loss, max_traces=1))
     u = small.init_params
     heavier = eqx.tree_at(lambda p: p.penalty, small, 2.0 * small.penalty)
-    values = [float(loss(small, u)), float(loss(small, u + 0.1)), float(loss(heavier, u))]
+    # the report's problem, with the optimised conventional baseline, is the same structure
+    baseline = dataclasses.replace(small, conventional_design=(17.6, 2.3))
+    values = [float(loss(small, u)), float(loss(small, u + 0.1)), float(loss(heavier, u)),
+              float(loss(baseline, u))]  # fmt: skip
     assert all(math.isfinite(v) for v in values)
+    assert values[3] == values[0]
+    with pytest.raises(ValueError, match="conventional_design"):
+        dataclasses.replace(small, conventional_design=(17.6,))
     assert values[0] == pytest.approx(float(design.loss_and_grad(small, u)[0]), rel=1e-12)
     assert values[2] > values[0] or values[2] == values[0]
 

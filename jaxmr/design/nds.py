@@ -119,9 +119,11 @@ class NDSProblem(AbstractDesignProblem):
     surface's upper current, at least the `max_current` bound), `sharded` (static),
     `fixed` (static: `(name, value)` pairs of the parameters of `nds_parameters` held at a
     physical value instead of optimised), `reference_engine` (the engine of the report's
-    held-out comparison; `None`: `engine`), `conventional_design` (the skyhook gain
-    [A·s/m] and current limit [A] of the conventional MR baseline, e.g. optimised by
-    `conventional_problem`; `None`: the initial ones).
+    held-out comparison; `None`: `engine`), `conventional_design` (shape `(2,)`: the
+    skyhook gain [A·s/m] and current limit [A] of the conventional MR baseline, e.g.
+    optimised by `conventional_problem`; `None`: the initial ones, which `default_problem`
+    sets; an array, so that setting it keeps the problem's structure and the report's
+    sensitivities reuse the compiled loss and gradient).
     """
 
     parameters: BoundedParameters
@@ -141,13 +143,18 @@ class NDSProblem(AbstractDesignProblem):
     sharded: bool = eqx.field(static=True, default=False)
     fixed: tuple = eqx.field(static=True, default=())
     reference_engine: AbstractEngine | None = None
-    conventional_design: tuple | None = eqx.field(static=True, default=None)
+    conventional_design: FloatLike | None = eqx.field(converter=as_float_array, default=None)
 
     def __check_init__(self):
         if self.initial.shape != (len(self.parameters),):
             raise ValueError(
                 f"initial must hold one value per parameter ({len(self.parameters)}); got "
                 f"shape {self.initial.shape}"
+            )
+        if self.conventional_design is not None and self.conventional_design.shape != (2,):
+            raise ValueError(
+                "conventional_design must be (skyhook gain in A·s/m, current limit in A); "
+                f"got shape {self.conventional_design.shape}"
             )
         every = nds_parameters().names
         names = set(self.parameters.names) | {n for n, _ in self.fixed}
@@ -273,8 +280,10 @@ class NDSProblem(AbstractDesignProblem):
         the design `u`'s NDS-MRD with skyhook, each with `reference_engine`."""
         initial, design = self.system(self.init_params), self.system(u)
         start = self.parameters.named(self.initial)
-        gain, i_max = self.conventional_design or (self._value(start, "skyhook_gain"),
-                                                   self._value(start, "max_current"))
+        if self.conventional_design is None:
+            gain, i_max = self._value(start, "skyhook_gain"), self._value(start, "max_current")
+        else:
+            gain, i_max = self.conventional_design
         values = {n: self._value(start, n) for n in nds_parameters().names}
         values.update(cone_angle=0.0, skyhook_gain=gain, max_current=i_max)
         conventional = self.build(nds_parameters().named(
@@ -329,7 +338,10 @@ def default_problem(grid=None, *, heldout=None, limits=None, penalty=30.0,
     )
     surface = problem.build(problem.parameters.named(problem.initial)).damper
     reference = stable_engine(vehicle, surface, heldout.dt, controller)
-    problem = dataclasses.replace(problem, reference_engine=reference)
+    start = problem.parameters.named(problem.initial)
+    conventional = [float(problem._value(start, n)) for n in CONVENTIONAL_FREE]
+    problem = dataclasses.replace(problem, reference_engine=reference,
+                                  conventional_design=conventional)  # fmt: skip
     return with_reference_comfort(problem)
 
 
