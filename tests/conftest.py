@@ -1,6 +1,23 @@
-"""Test configuration: float64 and strict promotion for every test (STYLE.md)."""
+"""Test configuration: float64 and strict promotion for every test (STYLE.md), and XLA's
+fast compilation.
 
-import jax
+The suite is bound by XLA compilation (most tests compile a gradient through a short
+simulation and run it for a second), so its CPU programs are compiled with LLVM's
+expensive passes off and backend optimisation level 0: the design loss's gradient
+compiled 23 % faster that way (one test, 165 s against 215 s, run side by side), and a
+simulation-bound test (seed 001's quick script) took the same time. What is computed is
+unchanged; a user's own `XLA_FLAGS` optimisation level is left alone, and the flags reach
+the tests' subprocesses through the environment."""
+
+import os
+
+if "xla_backend_optimization_level" not in os.environ.get("XLA_FLAGS", ""):
+    os.environ["XLA_FLAGS"] = (
+        os.environ.get("XLA_FLAGS", "")
+        + " --xla_backend_optimization_level=0 --xla_llvm_disable_expensive_passes=true"
+    )
+
+import jax  # noqa: E402 (after XLA_FLAGS, which JAX reads when it starts its backend)
 import pytest
 
 jax.config.update("jax_enable_x64", True)
