@@ -282,8 +282,10 @@ def test_clipped_optimal_batched_measurements_without_vmap():
     np.testing.assert_allclose(
         eqx.filter_jit(ctrl)(flat),
         _on_grid(ctrl, eqx.tree_at(lambda m: m.tyre_deflection, meas, 0.0 * meas.travel)),
+        # a current from forces of order 1e3 N that cancel: a few of their roundings,
+        # ~1e-16 · 1e3 N / k_F, apart (the two forms compile to different instructions)
         rtol=1e-14,
-        atol=1e-15,
+        atol=1e-14,
     )
     # full-state feedback needs the tyre deflection
     with pytest.raises(ValueError, match="tyre_deflection"):
