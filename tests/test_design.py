@@ -100,8 +100,11 @@ def test_heldout_grid_adds_a_rougher_class_and_speeds_between_the_trained_ones()
 
 def test_conventional_baseline_is_the_same_valve_in_a_straight_bore(small):
     conv = design.conventional_problem(small)
-    assert conv.parameters.names == ("skyhook_gain", "max_current")
-    np.testing.assert_allclose(conv.initial, [20.0, 2.5])
+    assert conv.names == small.names
+    assert tuple(n for n, f in zip(conv.names, conv.free, strict=True) if f) == (
+        "skyhook_gain", "max_current")  # fmt: skip
+    np.testing.assert_allclose(conv.initial, [1.97e-3, 0.0, 6e-3, 22e-3, 0.384e-3, 20.0, 2.5])
+    assert float(conv.to_physical(conv.init_params).cone_angle) == 0.0  # on its bound, exact
     system = conv.system(conv.init_params)
     z = jnp.linspace(-0.07, 0.07, 15)
     np.testing.assert_allclose(system.damper.gap_profile.gap(z), 1.97e-3, rtol=1e-6)
@@ -113,8 +116,17 @@ def test_conventional_baseline_is_the_same_valve_in_a_straight_bore(small):
     via = run(small.roads, system.vehicle, system.damper, system.controller, small.engine)
     np.testing.assert_allclose(via.weighted_rms_acceleration,
                                direct.weighted_rms_acceleration, rtol=1e-3)  # fmt: skip
-    gain = float(design.loss_and_grad(conv, conv.init_params)[3][0])
-    assert math.isfinite(gain)
+    # the optimiser moves the gain and the current limit only: the held parameters'
+    # gradient is exactly 0, so Adam leaves the straight bore and its geometry as they are
+    grad = np.asarray(design.loss_and_grad(conv, conv.init_params)[3])
+    assert np.all(grad[:5] == 0.0) and np.all(np.isfinite(grad[5:])) and np.all(grad[5:] != 0)
+    result = design.optimize(conv, steps=2, progress=False)
+    assert [result.design[n] for n in conv.names[:5]] == [float(x) for x in conv.initial[:5]]
+    assert result.design["skyhook_gain"] != 20.0
+    with pytest.raises(ValueError, match=r"held parameter cone_angle = -0.01 rad"):
+        dataclasses.replace(conv, initial=conv.initial.at[1].set(-0.01))
+    with pytest.raises(ValueError, match="free must hold one flag per parameter"):
+        dataclasses.replace(conv, free=conv.free[:2])
 
 
 def test_training_steps_match_the_stable_sub_steps(small):
@@ -173,8 +185,10 @@ def test_problem_loss_compiles_once_for_new_designs_and_penalties(small):
     heavier = eqx.tree_at(lambda p: p.penalty, small, 2.0 * small.penalty)
     # the report's problem, with the optimised conventional baseline, is the same structure
     baseline = dataclasses.replace(small, conventional_design=(17.6, 2.3))
+    # and so is the conventional baseline, its geometry held (`free`)
+    conv = design.conventional_problem(small)
     values = [float(loss(small, u)), float(loss(small, u + 0.1)), float(loss(heavier, u)),
-              float(loss(baseline, u))]  # fmt: skip
+              float(loss(baseline, u)), float(loss(conv, conv.init_params))]  # fmt: skip
     assert all(math.isfinite(v) for v in values)
     assert values[3] == values[0]
     with pytest.raises(ValueError, match="conventional_design"):

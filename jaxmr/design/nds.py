@@ -21,7 +21,10 @@ held-out comparison with the sub-steps `stable_substeps` asks for.
 **Baselines.** `conventional_problem(problem)` is the same problem for the conventional
 damper (the same valve in a straight bore, cone angle 0) with only its skyhook gain and
 current limit free: `jaxmr design` optimises it by the same method on the same roads, so
-the reported gain of the NDS-MRD is the geometry's, not the controller's.
+the reported gain of the NDS-MRD is the geometry's, not the controller's. Its other five
+parameters are held at their values (`NDSProblem.free`, an array), not removed: the
+problem keeps the NDS-MRD problem's structure and runs on its compiled loss and gradient
+(a problem of two parameters compiled its own, 15–25 s).
 
 The seven design parameters (`nds_parameters`), SI units, angles in radians:
 
@@ -42,6 +45,7 @@ import math
 import equinox as eqx
 import jax
 import jax.numpy as jnp
+import numpy as np
 
 from .. import control
 from .._fields import (
@@ -52,6 +56,7 @@ from .._fields import (
     positive,
     unit_interval,
 )
+from .._validation import concrete
 from ..dampers import Linear
 from ..dampers.base import AbstractDamper
 from ..engines import AbstractEngine, RK4Scan
@@ -117,8 +122,11 @@ class NDSProblem(AbstractDesignProblem):
     `violation_smoothing` [-], `reference_comfort` J₀ [m/s²], `surface_size` (static: the
     force surface's travel × current × velocity sizes), `current_limit` [A] (static: the
     surface's upper current, at least the `max_current` bound), `sharded` (static),
-    `fixed` (static: `(name, value)` pairs of the parameters of `nds_parameters` held at a
-    physical value instead of optimised), `reference_engine` (the engine of the report's
+    `free` (boolean, shape `(7,)`, default all `True`: the parameters the optimiser moves;
+    the others stay at their `initial` value, which may lie on a bound, their gradient is
+    exactly 0 and so is their reported sensitivity; an array, so that a problem with other
+    parameters held, such as `conventional_problem`'s, reuses the compiled loss and
+    gradient), `reference_engine` (the engine of the report's
     held-out comparison; `None`: `engine`), `conventional_design` (shape `(2,)`: the
     skyhook gain [A·s/m] and current limit [A] of the conventional MR baseline, e.g.
     optimised by `conventional_problem`; `None`: the initial ones, which `default_problem`
@@ -141,7 +149,8 @@ class NDSProblem(AbstractDesignProblem):
     surface_size: tuple = eqx.field(static=True, default=(31, 24, 49))
     current_limit: float = eqx.field(static=True, default=3.0)
     sharded: bool = eqx.field(static=True, default=False)
-    fixed: tuple = eqx.field(static=True, default=())
+    free: FloatLike = eqx.field(converter=lambda m: np.asarray(m, dtype=bool),
+                                default_factory=lambda: np.ones(7, dtype=bool))  # fmt: skip
     reference_engine: AbstractEngine | None = None
     conventional_design: FloatLike | None = eqx.field(converter=as_float_array, default=None)
 
@@ -157,28 +166,49 @@ class NDSProblem(AbstractDesignProblem):
                 f"got shape {self.conventional_design.shape}"
             )
         every = nds_parameters().names
-        names = set(self.parameters.names) | {n for n, _ in self.fixed}
-        if names != set(every) or len(self.fixed) + len(self.parameters) != len(every):
+        if self.parameters.names != every:
             raise ValueError(
-                "parameters and fixed must name each parameter of nds_parameters() once; "
-                f"got {sorted(self.parameters.names)} and {sorted(n for n, _ in self.fixed)}"
+                f"parameters must be those of nds_parameters(), {every}, in that order; got "
+                f"{self.parameters.names} (hold a parameter with free instead)"
             )
-        bounds = dict(zip(self.parameters.names, self.parameters.high, strict=True))
-        high = float(bounds.get("max_current", self._fixed_value("max_current")))
-        if self.current_limit < high:
+        if self.free.shape != (len(every),):
             raise ValueError(
-                f"current_limit must be at least the max_current bound ({high:g} A); got "
-                f"{self.current_limit:g} A"
+                f"free must hold one flag per parameter ({len(every)}); got shape "
+                f"{self.free.shape}"
             )
+        lo, hi, start = (concrete(a) for a in (self.parameters.low, self.parameters.high,
+                                               self.initial))  # fmt: skip
+        if lo is not None and hi is not None and start is not None:
+            for k, name in enumerate(every):
+                if not self.free[k] and not lo[k] <= start[k] <= hi[k]:
+                    unit = self.parameters.units[k]
+                    raise ValueError(
+                        f"held parameter {name} = {start[k]:g} {unit} is outside its bounds "
+                        f"[{lo[k]:g}, {hi[k]:g}] {unit}"
+                    )
+            high = float(hi[every.index("max_current")])
+            if self.current_limit < high:
+                raise ValueError(
+                    f"current_limit must be at least the max_current bound ({high:g} A); "
+                    f"got {self.current_limit:g} A"
+                )
+
+    # --- parameter maps ------------------------------------------------------------------
+
+    def physical_vector(self, u):
+        """The physical parameters of the unconstrained design `u`: the bounded map of
+        `BoundedParameters` for the free parameters, `initial` for the held ones (so a
+        held value on its bound, such as the straight bore's cone angle 0, is exact)."""
+        return jnp.where(self.free, self.parameters.physical_vector(u), self.initial)
+
+    @property
+    def init_params(self):
+        """The initial design in the unconstrained space, shape (7,); a held parameter's
+        entry is 0 (its interval's midpoint), never used."""
+        mid = 0.5 * (self.parameters.low + self.parameters.high)
+        return self.to_unconstrained(jnp.where(self.free, self.initial, mid))
 
     # --- the system of a design --------------------------------------------------------
-
-    def _fixed_value(self, name, default=None):
-        return dict(self.fixed).get(name, default)
-
-    def _value(self, p, name):
-        """The physical value of parameter `name` in the design `p`, or its fixed value."""
-        return getattr(p, name) if name in p._fields else self._fixed_value(name)
 
     def _damper(self, p):
         """The NDS-MRD of the design `p`, its field exact. The core radius scales with the
@@ -187,7 +217,7 @@ class NDSProblem(AbstractDesignProblem):
         the coil fills the window between core and pole tips."""
         base = self.base_damper
         ratio = base.core_radius / base.piston_radius
-        v = lambda name: jnp.asarray(self._value(p, name))
+        v = lambda name: jnp.asarray(getattr(p, name))
         profile = eqx.tree_at(
             lambda g: (g.cylinder_gap, g.cone_angle),
             base.gap_profile,
@@ -206,8 +236,7 @@ class NDSProblem(AbstractDesignProblem):
         return eqx.tree_at(
             lambda c: (c.law.gain, c.max_current),
             self.base_controller,
-            (jnp.asarray(self._value(p, "skyhook_gain")),
-             jnp.asarray(self._value(p, "max_current"))),
+            (jnp.asarray(p.skyhook_gain), jnp.asarray(p.max_current)),
         )  # fmt: skip
 
     def _surface(self, damper):
@@ -239,7 +268,7 @@ class NDSProblem(AbstractDesignProblem):
         fluid saturation at the stroke end, coil power and fill."""
         lim = self.limits
         damper = system.damper
-        i_max = self._value(p, "max_current")
+        i_max = p.max_current
         f_off, f_on = self._force_window(damper, i_max)
         coil = damper.coil
         end = self.base_damper.gap_profile.stroke_half_length - 0.5 * damper.piston_length
@@ -256,7 +285,7 @@ class NDSProblem(AbstractDesignProblem):
 
     def design_quantities(self, p):
         """The on-state force [N] of the force window, through the exact circuit solve."""
-        i_max = self._value(p, "max_current")
+        i_max = p.max_current
         return {"on_force": self._force_window(self._damper(p), i_max)[1]}
 
     def describe(self, p, system):
@@ -267,7 +296,7 @@ class NDSProblem(AbstractDesignProblem):
             "turns": float(damper.turns),
             "coil_resistance_ohm": float(damper.coil.resistance),
             "coil_power_at_max_current_W": float(
-                damper.coil.power(self._value(p, "max_current"))),
+                damper.coil.power(p.max_current)),
             "end_gap_m": float(profile.gap(profile.stroke_half_length)),
             "core_radius_m": float(damper.core_radius),
             "piston_area_m2": float(damper.piston_area),
@@ -279,15 +308,11 @@ class NDSProblem(AbstractDesignProblem):
         `conventional_design` (or the initial gain and current limit), and the initial and
         the design `u`'s NDS-MRD with skyhook, each with `reference_engine`."""
         initial, design = self.system(self.init_params), self.system(u)
-        start = self.parameters.named(self.initial)
-        if self.conventional_design is None:
-            gain, i_max = self._value(start, "skyhook_gain"), self._value(start, "max_current")
-        else:
-            gain, i_max = self.conventional_design
-        values = {n: self._value(start, n) for n in nds_parameters().names}
-        values.update(cone_angle=0.0, skyhook_gain=gain, max_current=i_max)
-        conventional = self.build(nds_parameters().named(
-            jnp.asarray([values[n] for n in nds_parameters().names])))
+        values = dict(zip(self.names, self.initial, strict=True), cone_angle=0.0)
+        if self.conventional_design is not None:
+            values.update(zip(CONVENTIONAL_FREE, self.conventional_design, strict=True))
+        conventional = self.build(self.parameters.named(
+            jnp.stack([jnp.asarray(values[n], dtype=float) for n in self.names])))
         passive = Linear(damping=PASSIVE_DAMPING)
         engine = self.engine if self.reference_engine is None else self.reference_engine
         return {
@@ -336,10 +361,9 @@ def default_problem(grid=None, *, heldout=None, limits=None, penalty=30.0,
         penalty=penalty,
         sharded=bool(sharded),
     )
-    surface = problem.build(problem.parameters.named(problem.initial)).damper
+    surface = problem.build(problem.to_physical(problem.init_params)).damper
     reference = stable_engine(vehicle, surface, heldout.dt, controller)
-    start = problem.parameters.named(problem.initial)
-    conventional = [float(problem._value(start, n)) for n in CONVENTIONAL_FREE]
+    conventional = [float(problem.initial[problem.names.index(n)]) for n in CONVENTIONAL_FREE]
     problem = dataclasses.replace(problem, reference_engine=reference,
                                   conventional_design=conventional)  # fmt: skip
     return with_reference_comfort(problem)
@@ -356,14 +380,11 @@ def conventional_problem(problem):
     """The conventional MR damper of `problem` (an `NDSProblem`) as a design problem: the
     same valve in a straight bore (cone angle 0) with the initial geometry, the same
     vehicle, roads, limits, penalty and reference comfort, and only its skyhook gain and
-    current limit free (`CONVENTIONAL_FREE`, within the same bounds)."""
-    full = nds_parameters()
-    start = full.named(jnp.asarray([problem._value(problem.parameters.named(problem.initial), n)
-                                    for n in full.names]))  # fmt: skip
-    keep = [full.names.index(n) for n in CONVENTIONAL_FREE]
-    free = BoundedParameters.of(**{full.names[k]: (float(full.low[k]), float(full.high[k]),
-                                                   full.units[k]) for k in keep})  # fmt: skip
-    fixed = tuple((n, 0.0 if n == "cone_angle" else float(getattr(start, n)))
-                  for n in full.names if n not in CONVENTIONAL_FREE)  # fmt: skip
-    initial = jnp.asarray([float(getattr(start, n)) for n in CONVENTIONAL_FREE])
-    return dataclasses.replace(problem, parameters=free, initial=initial, fixed=fixed)
+    current limit free (`CONVENTIONAL_FREE`, within the same bounds, from their initial
+    values). The other parameters are held (`NDSProblem.free`), so the problem has the
+    NDS-MRD problem's structure and runs on its compiled loss and gradient."""
+    names = problem.names
+    held_straight = np.array([n == "cone_angle" for n in names])
+    free = np.array([n in CONVENTIONAL_FREE for n in names])
+    initial = jnp.where(held_straight, 0.0, problem.initial)
+    return dataclasses.replace(problem, initial=initial, free=free)

@@ -235,9 +235,14 @@ class AbstractDesignProblem(AbstractModel):
         """The initial design in the unconstrained space, shape (n,)."""
         return self.to_unconstrained(self.initial)
 
+    def physical_vector(self, u):
+        """Unconstrained vector → the `(n,)` vector of physical values
+        (`BoundedParameters.physical_vector`; a subclass may hold some of them)."""
+        return self.parameters.physical_vector(u)
+
     def to_physical(self, u):
-        """Unconstrained vector → named tuple of physical values (`BoundedParameters`)."""
-        return self.parameters.to_physical(u)
+        """Unconstrained vector → named tuple of physical values (`physical_vector`)."""
+        return self.parameters.named(self.physical_vector(u))
 
     def to_unconstrained(self, values):
         """Physical values → unconstrained vector (`BoundedParameters.to_unconstrained`)."""
@@ -302,7 +307,7 @@ class AbstractDesignProblem(AbstractModel):
         free = eqx.tree_at(lambda pb: pb.penalty, self, jnp.zeros_like(self.penalty))
         _, j, _, grad_u = loss_and_grad(free, u)
         dj_dp = grad_u * self.reference_comfort / self.parameters.derivative(u)
-        pvec = self.parameters.physical_vector(u)
+        pvec = self.physical_vector(u)
         out = {"comfort": self._normalised(dj_dp * pvec / j)}
         for key, (f, df) in _quantity_gradients(self, pvec).items():
             out[key] = self._normalised(df * pvec / f)

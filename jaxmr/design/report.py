@@ -21,10 +21,11 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from .. import rig
+from .. import parallel, rig
 from ..montecarlo import sample_statistics, simulate_batch
 from ..simulate import failure_counts, failure_lines, result_names
 from ..vehicles import modal_frequencies
+from .nds import CONVENTIONAL_FREE
 
 METRICS = (
     # key, column heading, its unit line in the table
@@ -51,7 +52,7 @@ def display(value, unit):
 
 def compare(problem, params, road_batch=None):
     """Metrics of every configuration of `problem.comparisons(params)` on `road_batch`
-    (default: the held-out roads).
+    (default: the held-out roads), sharded over all devices when `problem.sharded`.
 
     **Returns:** (`table`: name → metric → mean over roads (peak force: the maximum), in the
     units of `METRICS`, `"comfort_per_road"`, the Wk RMS of every road [m/s²], `"roads"`,
@@ -59,10 +60,11 @@ def compare(problem, params, road_batch=None):
     `"failures"` (code → count); `series`: name → the saved `SimulationResult` batch)."""
     road_batch = problem.heldout_roads if road_batch is None else road_batch
     run = eqx.filter_jit(simulate_batch)
+    mesh = parallel.batch_mesh() if problem.sharded else None
     table, series = {}, {}
     for name, (system, engine) in problem.comparisons(params).items():
         out = run(road_batch, system.vehicle, system.damper, system.controller, engine,
-                  save=True)  # fmt: skip
+                  save=True, mesh=mesh)  # fmt: skip
         series[name] = out
         table[name] = {
             "comfort_wk_rms": float(jnp.mean(out.weighted_rms_acceleration)),
@@ -154,11 +156,9 @@ def format_design(problem, params):
 
 def format_sensitivities(sensitivities):
     """The normalised sensitivities (dJ/dp)·p/J as a text table, one column per quantity."""
-    keys = list(sensitivities)
-    names = list(sensitivities[keys[0]])
+    keys, names = list(sensitivities), list(next(iter(sensitivities.values())))
     lines = [f"{'parameter':<16}" + "".join(f"{k:>14}" for k in keys)]
-    for n in names:
-        lines.append(f"{n:<16}" + "".join(f"{sensitivities[k][n]:>14.4f}" for k in keys))
+    lines += [f"{n:<16}" + "".join(f"{sensitivities[k][n]:>14.4f}" for k in keys) for n in names]
     return "\n".join(lines)
 
 
@@ -427,7 +427,7 @@ def format_runs(result, baseline=None):
                  f"VIOLATES a constraint (worst normalised violation {worst:+.3g})")  # fmt: skip
         lines.append(f"{label}: {ending}; {state}")
         if label != "NDS-MRD":
-            shown = ", ".join(f"{k} = {v:.4g}" for k, v in run.design.items())
+            shown = ", ".join(f"{k} = {run.design[k]:.4g}" for k in CONVENTIONAL_FREE)
             lines.append(f"  baseline design: {shown} (SI units)")
     return "\n".join(lines)
 
