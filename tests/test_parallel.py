@@ -183,8 +183,9 @@ def test_sharded_simulation_loss_and_gradient_match_unsharded():
 # The design problem itself on 4 forced CPU devices: 1 class × 2 speeds × 3 realisations =
 # 6 roads of 0.5 s, padded to 8. One process evaluates it sharded (the default with several
 # devices), one unsharded, in parallel; each prints its loss, comfort, constraints and
-# gradient; the sharded one also checks the gradient against a central difference and that
-# optimiser steps trace the loss and gradient no more.
+# gradient and the report's comparison on its 6 roads; the sharded one also checks the
+# gradient against a central difference and that optimiser steps (the NDS-MRD's, then the
+# conventional baseline's) trace the loss and gradient no more.
 _DESIGN = _HEADER + textwrap.dedent(
     """
     grid = design.RoadGrid(classes=("C",), speeds=(10.0, 25.0), realisations=3, duration=0.5)
@@ -211,8 +212,13 @@ _DESIGN = _HEADER + textwrap.dedent(
                 traces.append(duration)
         jax.monitoring.register_event_duration_secs_listener(listener)
         design.optimize(problem, steps=3, progress=False)
+        # nor does the conventional baseline: its geometry is held, its structure the same
+        design.optimize(design.conventional_problem(problem), steps=2, progress=False)
         jax.monitoring.unregister_event_duration_listener(listener)
         out["optimize_traces"] = len(traces)
+    # the report's comparison, sharded like the loss (6 roads padded to 8) or not
+    table, _ = design.report.compare(problem, u, problem.roads)
+    out["compare"] = {name: row["comfort_per_road"] for name, row in table.items()}
     print("RESULT " + json.dumps(out))
     """
 )
@@ -237,4 +243,8 @@ def test_sharded_design_loss_and_gradient_match_unsharded():
     assert np.all(np.isfinite(gb)) and np.max(np.abs(gb)) > 0
     assert np.max(np.abs(ga - gb)) < 1e-12 * np.max(np.abs(gb)), (ga, gb)
     assert a["directional"] == pytest.approx(a["fd"], rel=2e-4, abs=1e-7)
-    assert a["optimize_traces"] == 0  # 3 sharded optimiser steps, no new trace
+    assert a["optimize_traces"] == 0  # 3 + 2 sharded optimiser steps, no new trace
+    assert a["compare"].keys() == b["compare"].keys()
+    for name, per_road in b["compare"].items():
+        assert len(per_road) == 6
+        np.testing.assert_allclose(a["compare"][name], per_road, rtol=1e-12, err_msg=name)
