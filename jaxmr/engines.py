@@ -15,11 +15,18 @@ long records by time inside the loop instead (a gather per stage) cost 3–4 µs
 gather for 64 roads of 8,000 samples, more than the whole vehicle.
 
 - `RK4Scan(substeps)` — classical fourth-order Runge–Kutta with `substeps` equal steps per
-  sample interval, in a `lax.scan` over the intervals: the fast engine for large batches
-  and for gradients (reverse mode through the scan). With `remat=True` each interval is
-  rematerialised in reverse mode (`jax.checkpoint`): a gradient stores one state per
-  sample instead of every stage of every sub-step (a batch of 64 tabulated NDS-MRD runs of
-  10 s needed 45 GB without it), at the cost of one more forward pass. Explicit RK4 is
+  sample interval, in one `lax.scan`: the fast engine for large batches and for gradients
+  (reverse mode through the scan). Without saved states the scan runs over the
+  sub-steps themselves (each interval's inputs repeated `substeps` times): with a loop over
+  the sub-steps nested in a scan over the intervals, the main job's loss and gradient
+  (108 NDS-MRD roads of 10 s, 2 sub-steps, 2 devices) took 4.69 s and compiled in 43 s,
+  against 2.99 s and 38 s flat, the same loss to the last bit (its forward pass alone:
+  0.67 s nested, 0.76 s flat).
+  With saved states it scans over the intervals, saving each one's end, its sub-steps in a
+  loop. With `remat=True` each scan step is rematerialised in reverse mode
+  (`jax.checkpoint`): a gradient stores one state per scan step instead of every stage
+  (a batch of 64 tabulated NDS-MRD runs of 10 s needed 45 GB without it), at the cost of
+  one more forward pass. Explicit RK4 is
   stable for a real eigenvalue while $|\lambda| h \le 2.78$: a smoothed MR law's
   pre-yield slope makes suspension dynamics stiff, so choose `substeps` with
   `jaxmr.simulate.stable_substeps`.
@@ -132,8 +139,8 @@ class AbstractEngine(eqx.Module):
 class RK4Scan(AbstractEngine):
     """Fixed-step classical RK4, `substeps` steps per sample interval (module docstring).
 
-    **Fields:** `substeps` (static int ≥ 1), `remat` (static bool: rematerialise each
-    interval in reverse mode; no effect on the forward pass)."""
+    **Fields:** `substeps` (static int ≥ 1), `remat` (static bool: rematerialise each scan
+    step in reverse mode; no effect on the forward pass)."""
 
     substeps: int = eqx.field(static=True, default=1)
     remat: bool = eqx.field(static=True, default=True)
@@ -148,32 +155,42 @@ class RK4Scan(AbstractEngine):
         n = self.substeps
         axpy = lambda a, x, y: jax.tree.map(lambda xi, yi: yi + a * xi, x, y)
 
-        def interval(y, xs):
-            t0, t1, start, end = xs
+        def step(y, t0, t1, start, end, j):
+            """Sub-step `j` (0 … n − 1) of the interval [t0, t1] from `y`."""
             h = (t1 - t0) / n
             if inputs is None:
                 at = lambda t, y, s: field(t, y)
             else:
                 at = lambda t, y, s: field(t, y, _interpolated(start, end, t1 - t0, s))
+            t = t0 + j * h
+            k1 = at(t, y, j / n)
+            k2 = at(t + 0.5 * h, axpy(0.5 * h, k1, y), (j + 0.5) / n)
+            k3 = at(t + 0.5 * h, axpy(0.5 * h, k2, y), (j + 0.5) / n)
+            k4 = at(t + h, axpy(h, k3, y), (j + 1) / n)
+            slope = jax.tree.map(lambda a, b, c, d: a + 2 * b + 2 * c + d, k1, k2, k3, k4)
+            return axpy(h / 6, slope, y)
 
-            def step(j, y):
-                t = t0 + j * h
-                k1 = at(t, y, j / n)
-                k2 = at(t + 0.5 * h, axpy(0.5 * h, k1, y), (j + 0.5) / n)
-                k3 = at(t + 0.5 * h, axpy(0.5 * h, k2, y), (j + 0.5) / n)
-                k4 = at(t + h, axpy(h, k3, y), (j + 1) / n)
-                slope = jax.tree.map(lambda a, b, c, d: a + 2 * b + 2 * c + d, k1, k2, k3, k4)
-                return axpy(h / 6, slope, y)
+        pairs = None if inputs is None else (inputs.value, inputs.rate)
+        xs = (ts[:-1], ts[1:], jax.tree.map(lambda a: a[:-1], pairs),
+              jax.tree.map(lambda a: a[1:], pairs))  # fmt: skip
+        if save:
+            # one scan step per sample interval (its sub-steps in a loop), saving its end
+            def body(y, xs):
+                y = jax.lax.fori_loop(0, n, lambda j, y: step(y, *xs, j), y)
+                return y, y
+        else:
+            # one scan step per sub-step: the intervals' inputs repeated n times, the
+            # sub-step index beside them (a loop nested in the scan made reverse mode
+            # several times slower and its compile longer; module docstring)
+            xs = (*jax.tree.map(lambda a: jnp.repeat(a, n, axis=0), xs),
+                  jnp.tile(jnp.arange(n, dtype=ts.dtype), ts.shape[0] - 1))  # fmt: skip
 
-            y_next = jax.lax.fori_loop(0, n, step, y)
-            return y_next, (y_next if save else None)
+            def body(y, xs):
+                return step(y, *xs), None
 
         if self.remat:
-            interval = jax.checkpoint(interval)
-        pairs = None if inputs is None else (inputs.value, inputs.rate)
-        first = jax.tree.map(lambda a: a[:-1], pairs)
-        second = jax.tree.map(lambda a: a[1:], pairs)
-        y_end, later = jax.lax.scan(interval, y0, (ts[:-1], ts[1:], first, second))
+            body = jax.checkpoint(body)
+        y_end, later = jax.lax.scan(body, y0, xs)
         states = None
         if save:
             states = jax.tree.map(lambda a0, a: jnp.concatenate([a0[None], a]), y0, later)
