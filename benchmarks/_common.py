@@ -1,8 +1,9 @@
 """What every benchmark shares: timing, versions, the machine, the table + JSON report.
 
 A benchmark's JSON (`DIR/<name>.json`) holds `name`, `title`, `quick`, `dtype` (where one
-applies), `machine`, `versions`, `tables` (each `{"title", "columns", "rows", "notes"}`,
-rows as lists of cells) and `targets` (each `{"target", "value", "limit", "met", "gap"}`),
+applies), `machine`, `versions`, `code` (the commit measured and the time), `tables` (each
+`{"title", "columns", "rows", "notes"}`, rows as lists of cells) and `targets` (each
+`{"target", "value", "limit", "met", "gap"}`),
 so that `run_all.py` renders every benchmark to BENCHMARKS.md the same way.
 """
 
@@ -84,6 +85,23 @@ def versions():
         except ImportError:
             out[name] = None
     return out
+
+
+def code():
+    """What was measured: `{"commit": short hash of the checkout's HEAD, with "+changes"
+    when tracked files differ from it (None outside a git checkout), "date": UTC}`."""
+    import datetime
+    import subprocess
+
+    git = lambda *a: subprocess.run(["git", *a], cwd=ROOT, capture_output=True, text=True,
+                                    check=True).stdout.strip()  # fmt: skip
+    try:
+        commit = git("rev-parse", "--short", "HEAD")
+        commit += "+changes" if git("status", "--porcelain", "--untracked-files=no") else ""
+    except (OSError, subprocess.CalledProcessError):
+        commit = None
+    date = datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC")
+    return {"commit": commit, "date": date}
 
 
 def machine():
@@ -173,7 +191,8 @@ def write_report(name, args, title, tables, targets=(), **extra):
     for t in targets:
         print(f"target {t['target']}: {'met' if t['met'] else t['gap']}")
     report = {"name": name, "title": title, "quick": bool(getattr(args, "quick", False)),
-              "machine": machine(), "versions": versions(), "tables": list(tables),
+              "machine": machine(), "versions": versions(), "code": code(),
+              "tables": list(tables),
               "targets": list(targets), "argv": sys.argv[1:], **extra}  # fmt: skip
     out = pathlib.Path(args.out)
     out.mkdir(parents=True, exist_ok=True)

@@ -119,6 +119,8 @@ def render(out, runs, quick):
                   "|---|---|---|---|", *map(target_line, targets), ""]  # fmt: skip
     for r in reports:
         lines += [f"## {r['title']}", ""]
+        if r.get("code"):
+            lines += [f"Measured {r['code']['date']} on commit {r['code']['commit']}.", ""]
         for table in r["tables"]:
             lines += markdown_table(table)
         for t in r.get("targets", ()):
