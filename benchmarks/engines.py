@@ -11,7 +11,8 @@ at 20 m/s, sampled every 1 ms, with
   skyhook (`Controller(Skyhook(gain=20.0))`),
 
 each run by `jaxmr.simulate` on the fixed-step engine (`RK4Scan`, the sub-steps of
-`jaxmr.stable_substeps`), vmapped over a batch of roads, against `hand_kernel`: a
+`jaxmr.stable_substeps`, in both of its layouts: `flat=True`, the default, and
+`flat=False`), vmapped over a batch of roads, against `hand_kernel`: a
 hand-written RK4 `lax.scan` of the SAME model (quarter car with bump stops, the 8 states
 of the ISO 2631-1 Wk filter, the integral of a_w², the road read by the cubic Hermite
 interpolant of its samples and velocities, as the library does; the NDS kernel calls the
@@ -196,29 +197,35 @@ def main(argv=None):
         n = mr.stable_substeps(car, damper, DT, controller)
         rate = hand_rate(car, force, wk)
         library = batched(library_kernel(car, controller, mr.engines.RK4Scan(n)))
+        nested = batched(library_kernel(car, controller, mr.engines.RK4Scan(n, flat=False)))
         hand = batched(hand_kernel(rate, n))
         rows = []
         for batch in batches:
             duration = duration_for(batch, args.quick)
             roads = make_roads(jax.random.split(jax.random.key(batch), batch), duration)
             steps = batch * (roads.t.shape[-1] - 1)
-            kernels = {"simulate, RK4Scan": library, "hand-written lax.scan": hand}
+            kernels = {"simulate, RK4Scan": library, "simulate, RK4Scan(flat=False)": nested,
+                       "hand-written lax.scan": hand}  # fmt: skip
             times = _common.interleaved({label: (lambda f=f: f(damper, roads))
                                          for label, f in kernels.items()}, repeat)  # fmt: skip
             results = {label: (np.asarray(f(damper, roads), np.float64), *times[label])
                        for label, f in kernels.items()}  # fmt: skip
             ref = results["hand-written lax.scan"][0]
-            rel = float(np.max(np.abs(results["simulate, RK4Scan"][0] - ref) / ref))
+            rels = {label: float(np.max(np.abs(r[0] - ref) / ref))
+                    for label, r in results.items() if label.startswith("simulate")}
+            rel = max(rels.values())
             if not rel <= 1e-4:
                 failures.append(f"{name}, batch {batch}: simulate vs hand kernel {rel:.2e}")
             for label, (rms, first, best) in results.items():
                 rows.append([label, batch, duration, n, steps / best, 1e9 * best / steps,
                              first - best, float(np.mean(rms)),
-                             rel if label.startswith("simulate") else None])  # fmt: skip
+                             rels.get(label)])  # fmt: skip
                 if batch == 64:
                     at64[(name, label)] = steps / best
             if batch == 64:
                 grad_rows.append(gradient_row(name, library, damper, roads, 3))
+                grad_rows.append(gradient_row(f"{name}, RK4Scan(flat=False)", nested, damper,
+                                              roads, 3))  # fmt: skip
             if batch == 1:
                 one = jax.tree.map(lambda a: a[0], roads)
                 ref1 = float(ref[0])

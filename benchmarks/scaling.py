@@ -46,7 +46,8 @@ def child(spec):
     damper, controller, _ = engines.paths()["NDS-MRD + skyhook"]
     engine = mr.engines.RK4Scan(mr.stable_substeps(car, damper, engines.DT, controller))
     base_mib = _common.peak_rss_mib()
-    if spec["kind"] == "montecarlo":
+    if spec["kind"] == "montecarlo":  # the forward layout of `jaxmr study` (stable_engine)
+        engine = mr.montecarlo.stable_engine(car, damper, engines.DT, controller)
         return montecarlo(spec, car, damper, controller, engine, base_mib)
     kernel = engines.batched(engines.library_kernel(car, controller, engine))
     roads = engines.make_roads(jax.random.split(jax.random.key(0), spec["batch"]),

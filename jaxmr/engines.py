@@ -21,7 +21,8 @@ gather for 64 roads of 8,000 samples, more than the whole vehicle.
   the sub-steps nested in a scan over the intervals, the main job's loss and gradient
   (108 NDS-MRD roads of 10 s, 2 sub-steps, 2 devices) took 4.69 s and compiled in 43 s,
   against 2.99 s and 38 s flat, the same loss to the last bit (its forward pass alone:
-  0.67 s nested, 0.76 s flat).
+  0.67 s nested, 0.76 s flat). Forward alone, the nested layout is the faster one at
+  large batches (`benchmarks/engines.py`): `flat=False` selects it.
   With saved states it scans over the intervals, saving each one's end, its sub-steps in a
   loop. With `remat=True` each scan step is rematerialised in reverse mode
   (`jax.checkpoint`): a gradient stores one state per scan step instead of every stage
@@ -140,10 +141,14 @@ class RK4Scan(AbstractEngine):
     """Fixed-step classical RK4, `substeps` steps per sample interval (module docstring).
 
     **Fields:** `substeps` (static int ≥ 1), `remat` (static bool: rematerialise each scan
-    step in reverse mode; no effect on the forward pass)."""
+    step in reverse mode; no effect on the forward pass), `flat` (static bool: without saved
+    states, one scan step per sub-step (`True`, the faster gradient) or per sample
+    interval with its sub-steps in a loop (`False`, the faster forward pass of large
+    batches; `jaxmr.montecarlo.stable_engine`); module docstring)."""
 
     substeps: int = eqx.field(static=True, default=1)
     remat: bool = eqx.field(static=True, default=True)
+    flat: bool = eqx.field(static=True, default=True)
 
     def __check_init__(self):
         if isinstance(self.substeps, bool) or not isinstance(self.substeps, int):
@@ -173,11 +178,11 @@ class RK4Scan(AbstractEngine):
         pairs = None if inputs is None else (inputs.value, inputs.rate)
         xs = (ts[:-1], ts[1:], jax.tree.map(lambda a: a[:-1], pairs),
               jax.tree.map(lambda a: a[1:], pairs))  # fmt: skip
-        if save:
+        if save or not self.flat:
             # one scan step per sample interval (its sub-steps in a loop), saving its end
             def body(y, xs):
                 y = jax.lax.fori_loop(0, n, lambda j, y: step(y, *xs, j), y)
-                return y, y
+                return y, (y if save else None)
         else:
             # one scan step per sub-step: the intervals' inputs repeated n times, the
             # sub-step index beside them (a loop nested in the scan made reverse mode

@@ -268,8 +268,11 @@ def sample_statistics(x, confidence):
 def stable_engine(vehicle, damper, dt, controller=None):
     """The fixed-step engine that keeps `vehicle` carrying `damper` (commanded by
     `controller`) stable on roads sampled every `dt` [s]: the number of RK4 sub-steps per
-    road sample from `jaxmr.stable_substeps` (needs concrete parameters)."""
-    return RK4Scan(substeps=stable_substeps(vehicle, damper, dt, controller))
+    road sample from `jaxmr.stable_substeps` (needs concrete parameters), in the layout of
+    the faster forward pass (`RK4Scan(flat=False)`: this engine runs `jaxmr study`, the
+    Monte Carlo batches and the report's held-out comparison; a gradient runs faster
+    on the default `RK4Scan(substeps)`)."""
+    return RK4Scan(substeps=stable_substeps(vehicle, damper, dt, controller), flat=False)
 
 
 def simulate_batch(road_batch, vehicle, damper, controller, engine, *, save=False, mesh=None):

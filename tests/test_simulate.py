@@ -147,6 +147,35 @@ def test_gradients_through_simulate_match_finite_differences_under_vmap():
     np.testing.assert_allclose(g, fd, rtol=1e-4)
 
 
+def test_rk4scan_layouts_agree_in_value_and_gradient():
+    """`RK4Scan(flat=True)` (one scan step per sub-step), `flat=False` (a loop of sub-steps
+    in each interval's scan step) and the saved-state scan do the same arithmetic: the
+    same metrics and gradient under vmap, to rounding."""
+    roads = jax.vmap(lambda k: mr.roads.iso8608("C", speed=20.0, duration=0.5, dt=1e-3,
+                                                key=k))(jax.random.split(jax.random.key(3), 2))
+    base = mr.hysteresis.Bingham()
+    sky = mr.control.Controller(mr.control.Skyhook(gain=20.0), max_current=2.0)
+    n = stable_substeps(CAR, base, 1e-3, sky)
+    assert n >= 2
+
+    def loss(p, flat, save):
+        d = eqx.tree_at(lambda m: m.c0_a, base, p[0])
+        c = eqx.tree_at(lambda s: s.law.gain, sky, p[1])
+        engine = RK4Scan(n, flat=flat)
+        out = jax.vmap(lambda r: mr.simulate(CAR, d, r, c, engine=engine, save=save))(roads)
+        return jnp.mean(out.weighted_rms_acceleration + out.tyre_load_ratio)
+
+    p = jnp.array([1400.0, 20.0])
+    f = eqx.filter_jit(jax.value_and_grad(loss))
+    (v_flat, g_flat), (v_loop, g_loop), (v_saved, g_saved) = (
+        f(p, True, False), f(p, False, False), f(p, True, True))  # fmt: skip
+    assert float(v_flat) == pytest.approx(float(v_loop), rel=1e-13)
+    assert float(v_flat) == pytest.approx(float(v_saved), rel=1e-13)
+    assert np.all(np.abs(np.asarray(g_flat)) > 0)
+    np.testing.assert_allclose(g_flat, g_loop, rtol=1e-11)
+    np.testing.assert_allclose(g_flat, g_saved, rtol=1e-11)
+
+
 def test_switching_controller_gradients_are_finite():
     road = mr.roads.sine(amplitude=0.02, frequency=1.5, duration=1.0, dt=1e-3)
     damper = mr.dampers.MixedMode(velocity_smoothing=0.01).tabulated(n_travel=9, n_current=6)
