@@ -227,7 +227,13 @@ def test_sigint_in_a_subprocess_exits_130_with_the_resume_command(tmp_path):
             if line.strip() == "step 3":
                 break
         proc.send_signal(signal.SIGINT)
-        _, err = proc.communicate(timeout=120)
+        try:
+            _, err = proc.communicate(timeout=120)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            out_tail, err_tail = proc.communicate()
+            pytest.fail("the run did not exit within 120 s of SIGINT; its last output: "
+                        f"{out_tail[-1500:]!r}; its errors: {err_tail[-3000:]!r}")  # fmt: skip
     finally:
         proc.kill()
     assert proc.returncode == 130, err
