@@ -123,10 +123,10 @@ class NDSProblem(AbstractDesignProblem):
     force surface's travel × current × velocity sizes), `current_limit` [A] (static: the
     surface's upper current, at least the `max_current` bound), `sharded` (static),
     `free` (boolean, shape `(7,)`, default all `True`: the parameters the optimiser moves;
-    the others stay at their `initial` value, which may lie on a bound, their gradient is
-    exactly 0 and so is their reported sensitivity; an array, so that a problem with other
-    parameters held, such as `conventional_problem`'s, reuses the compiled loss and
-    gradient), `reference_engine` (the engine of the report's
+    the others stay at their `initial` value, which may lie on a bound, the loss's gradient
+    with respect to them is exactly 0 and so is their comfort sensitivity; an array, so
+    that a problem with other parameters held, such as `conventional_problem`'s, reuses
+    the compiled loss and gradient), `reference_engine` (the engine of the report's
     held-out comparison; `None`: `engine`), `conventional_design` (shape `(2,)`: the
     skyhook gain [A·s/m] and current limit [A] of the conventional MR baseline, e.g.
     optimised by `conventional_problem`; `None`: the initial ones, which `default_problem`
