@@ -220,7 +220,9 @@ def test_sigint_in_a_subprocess_exits_130_with_the_resume_command(tmp_path):
     proc = subprocess.Popen(
         [sys.executable, "-c", textwrap.dedent(_SIGINT_SCRIPT), str(out)],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-        cwd=pathlib.Path(__file__).parents[1], env={**os.environ, "JAX_PLATFORMS": "cpu"},
+        cwd=pathlib.Path(__file__).parents[1],
+        # the user's compilation cache is not the test's to read or write
+        env={**os.environ, "JAX_PLATFORMS": "cpu", "JAXMR_COMPILATION_CACHE": "off"},
     )  # fmt: skip
     try:
         for line in proc.stdout:
