@@ -195,7 +195,10 @@ def test_optional_figures_skips_without_matplotlib(tmp_path, monkeypatch):
 
 
 _SIGINT_SCRIPT = """
-import sys, time
+import signal, sys, time
+# a child inherits an ignored SIGINT (as a pytest-xdist worker may have it), and Python
+# then installs no KeyboardInterrupt handler: give it the default one, as a terminal would
+signal.signal(signal.SIGINT, signal.default_int_handler)
 import jax
 jax.config.update("jax_enable_x64", True)
 from jaxmr import cli, design
