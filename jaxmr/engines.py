@@ -185,8 +185,8 @@ class RK4Scan(AbstractEngine):
                 return y, (y if save else None)
         else:
             # one scan step per sub-step: the intervals' inputs repeated n times, the
-            # sub-step index beside them (a loop nested in the scan made reverse mode
-            # several times slower and its compile longer; module docstring)
+            # sub-step index beside them (a loop nested in the scan made the main job's
+            # gradient 1.6× slower and its compile longer; module docstring)
             xs = (*jax.tree.map(lambda a: jnp.repeat(a, n, axis=0), xs),
                   jnp.tile(jnp.arange(n, dtype=ts.dtype), ts.shape[0] - 1))  # fmt: skip
 
