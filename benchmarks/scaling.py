@@ -11,14 +11,15 @@ gradient (the gradient's peak includes the forward's; both include compilation).
 
 - versus batch: 1, 8, 64, 512 roads of 1 s (`--quick`: 1 and 8 roads of 0.5 s);
 - versus duration: 1, 2, 5, 10 s at batch 8 (`--quick`: 0.5 and 1 s at batch 8);
-- the Monte Carlo target (full run only): 10,000 roads of 10 s forward, in chunks of 1,000
-  roads synthesised inside the compiled chunk (`jaxmr.montecarlo.simulate_batch`), so the
-  memory does not grow with the number of roads; the wall time includes road synthesis
-  and compilation. Once 240 s (twice the target) have passed, the remaining chunks are
-  not run but extrapolated from the mean chunk time after the first (the table says so).
-  `--quick` runs the same code on 200 roads of 1 s, no target. The road batch of each
-  chunk is sharded over `jaxmr.cli.cpu_devices()` CPU devices, as `jaxmr study` and
-  `jaxmr design` run it (`jaxmr.parallel`: XLA runs one device's scan on one thread).
+- the Monte Carlo rows: `jaxmr.study` (the library's chunked study, as `jaxmr study`
+  runs it) of 10,000 and of 100,000 roads of 10 s forward (full run only; the first is the
+  ≤ 120 s target), each in chunks of 1,000 roads synthesised inside the compiled call, so
+  the memory does not grow with the number of roads: the 100,000-road row shows it
+  (about 25 minutes on 2 cores). The wall time includes the stable sub-step probe, road
+  synthesis and the one compile. `--quick` runs the same code on 200 roads of 1 s, no
+  target. The road batch of each chunk is sharded over `jaxmr.cli.cpu_devices()` CPU
+  devices, as `jaxmr study` and `jaxmr design` run it (`jaxmr.parallel`: XLA runs one
+  device's scan on one thread).
 """
 
 import os
@@ -46,9 +47,8 @@ def child(spec):
     damper, controller, _ = engines.paths()["NDS-MRD + skyhook"]
     engine = mr.engines.RK4Scan(mr.stable_substeps(car, damper, engines.DT, controller))
     base_mib = _common.peak_rss_mib()
-    if spec["kind"] == "montecarlo":  # the forward layout of `jaxmr study` (stable_engine)
-        engine = mr.montecarlo.stable_engine(car, damper, engines.DT, controller)
-        return montecarlo(spec, car, damper, controller, engine, base_mib)
+    if spec["kind"] == "montecarlo":  # `jaxmr.study`, on its engine (stable_engine)
+        return montecarlo(spec, car, damper, controller, base_mib)
     kernel = engines.batched(engines.library_kernel(car, controller, engine))
     roads = engines.make_roads(jax.random.split(jax.random.key(0), spec["batch"]),
                                spec["duration"])  # fmt: skip
@@ -64,43 +64,32 @@ def child(spec):
             "grad_peak_mib": _common.peak_rss_mib(), "substeps": engine.substeps}  # fmt: skip
 
 
-def montecarlo(spec, car, damper, controller, engine, base_mib):
+def montecarlo(spec, car, damper, controller, base_mib):
+    """`jaxmr.study` of one configuration on `spec["roads"]` class C roads at 20 m/s, in
+    chunks of `spec["chunk"]` roads, timed chunk by chunk through its `progress` calls."""
     import engines
-    import equinox as eqx
     import jax
     import numpy as np
 
     import jaxmr as mr
 
-    mesh = mr.parallel.batch_mesh() if jax.device_count() > 1 else None
-
-    @eqx.filter_jit
-    def chunk(keys, d):
-        roads = jax.vmap(lambda k: mr.roads.iso8608("C", speed=20.0, duration=spec["duration"],
-                                                    dt=engines.DT, key=k))(keys)  # fmt: skip
-        out = mr.montecarlo.simulate_batch(roads, car, d, controller, engine, mesh=mesh)
-        return out.weighted_rms_acceleration
-
-    keys = jax.random.split(jax.random.key(0), spec["roads"])
-    n_chunk = spec["chunk"]
+    grid = mr.RoadGrid(classes=("C",), speeds=(20.0,), realisations=spec["roads"],
+                       duration=spec["duration"], dt=engines.DT, seed=0)  # fmt: skip
+    marks = []
     t0 = time.perf_counter()
-    values, times = [], []
-    starts = range(0, spec["roads"], n_chunk)
-    for start in starts:
-        t1 = time.perf_counter()
-        values.append(np.asarray(chunk(keys[start:start + n_chunk], damper)))
-        times.append(time.perf_counter() - t1)
-        if time.perf_counter() - t0 > spec["cap_s"] and len(times) > 1:
-            break
-    steady = float(np.mean(times[1:])) if len(times) > 1 else times[0]
-    missing = len(starts) - len(times)
-    wall = time.perf_counter() - t0 + missing * steady
-    return {"wall_s": wall, "first_chunk_s": times[0], "steady_chunk_s": steady,
-            "without_compile_s": steady * len(starts), "chunks": len(starts),
-            "extrapolated_chunks": missing,
-            "mean_wk_rms": float(np.mean(np.concatenate(values))), "base_mib": base_mib,
-            "peak_mib": _common.peak_rss_mib(), "substeps": engine.substeps,
-            "devices": jax.device_count()}  # fmt: skip
+    res = mr.study({"nds": (damper, controller)}, grid, vehicle=car, chunk=spec["chunk"],
+                   progress=lambda done, total, name: marks.append(time.perf_counter()))
+    wall = time.perf_counter() - t0
+    chunks = np.diff(marks)  # the first includes the compile
+    steady = float(np.mean(chunks[1:])) if len(chunks) > 1 else float(chunks[0])
+    steps = spec["roads"] * round(spec["duration"] / engines.DT)
+    return {"wall_s": wall, "first_chunk_s": float(chunks[0]), "steady_chunk_s": steady,
+            "without_compile_s": steady * len(chunks), "chunks": len(chunks),
+            "steps_per_s": steps / (steady * len(chunks)),
+            "mean_wk_rms": float(np.mean(res.samples["nds"]["weighted_rms_acceleration"])),
+            "failed": int(res.failed("nds").sum()), "base_mib": base_mib,
+            "peak_mib": _common.peak_rss_mib(), "substeps": res.substeps["nds"],
+            "devices": res.devices, "jax_devices": jax.device_count()}  # fmt: skip
 
 
 def main(argv=None):
@@ -108,13 +97,14 @@ def main(argv=None):
     dtype = "float64" if args.x64 else "float32"
     if args.quick:
         d0, batches, b0, durations = 0.5, (1, 8), 8, (0.5, 1.0)
-        mc = {"roads": 200, "chunk": 100, "duration": 1.0, "cap_s": 240.0}
+        runs = [{"roads": 200, "chunk": 100, "duration": 1.0}]
     else:
         d0, batches, b0, durations = 1.0, (1, 8, 64, 512), 8, (1.0, 2.0, 5.0, 10.0)
-        mc = {"roads": 10_000, "chunk": 1000, "duration": 10.0, "cap_s": 240.0}
+        runs = [{"roads": n, "chunk": 1000, "duration": 10.0} for n in (10_000, 100_000)]
     from jaxmr.cli import cpu_devices
 
-    mc["devices"] = cpu_devices()
+    for run in runs:
+        run["devices"] = cpu_devices()
     points = [(b, d0) for b in batches] + [(b0, d) for d in durations if (b0, d) not in
                                            [(b, d0) for b in batches]]  # fmt: skip
     columns = ["batch", "road s", "forward s", "steps/s", "grad s", "grad / forward",
@@ -143,28 +133,33 @@ def main(argv=None):
          "columns": columns, "rows": by_duration},
     ]  # fmt: skip
     targets = []
-    r = _common.run_child(__file__, _CHILD, {"kind": "montecarlo", "x64": args.x64, **mc})
-    print(f"Monte Carlo: {r}", flush=True)
-    if "error" in r:
-        failures.append(f"Monte Carlo: {r['error']}")
-    else:
-        tables.append({"title": f"Monte Carlo: {mc['roads']:,} NDS-MRD + skyhook roads of "
-                                f"{mc['duration']:g} s, forward ({dtype})",
-                       "columns": ["roads", "road s", "chunk", "devices", "wall s (all)",
-                                   "first chunk s", "steady chunk s", "wall s without compile",
-                                   "mean Wk RMS", "peak MiB"],
-                       "rows": [[mc["roads"], mc["duration"], mc["chunk"], r["devices"],
-                                 r["wall_s"], r["first_chunk_s"], r["steady_chunk_s"],
-                                 r["without_compile_s"], r["mean_wk_rms"], r["peak_mib"]]],
-                       "notes": ["roads synthesised inside each compiled chunk; wall time "
-                                 "includes synthesis and the one compile"]})  # fmt: skip
-        if r["extrapolated_chunks"]:
-            tables[-1]["notes"].append(f"{r['extrapolated_chunks']} of {r['chunks']} chunks "
-                                       "extrapolated (not run: the 240 s cap)")  # fmt: skip
-        if not args.quick and not args.x64:
+    mc_rows = []
+    for run in runs:
+        r = _common.run_child(__file__, _CHILD, {"kind": "montecarlo", "x64": args.x64, **run})
+        print(f"Monte Carlo, {run['roads']} roads: {r}", flush=True)
+        if "error" in r:
+            failures.append(f"Monte Carlo, {run['roads']} roads: {r['error']}")
+            continue
+        mc_rows.append([run["roads"], run["duration"], run["chunk"], r["devices"], r["wall_s"],
+                        r["first_chunk_s"], r["steady_chunk_s"], r["without_compile_s"],
+                        r["steps_per_s"], r["mean_wk_rms"], r["failed"], r["peak_mib"]])
+        if run["roads"] == 10_000 and not args.quick and not args.x64:
             targets.append(_common.target("10,000 NDS roads of 10 s forward ≤ 120 s",
                                           r["wall_s"], 120.0, higher_is_better=False,
                                           unit="s"))  # fmt: skip
+    if mc_rows:
+        tables.append({"title": f"Monte Carlo: NDS-MRD + skyhook roads of {runs[0]['duration']:g}"
+                                f" s, forward, jaxmr.study in chunks ({dtype})",
+                       "columns": ["roads", "road s", "chunk", "devices", "wall s (all)",
+                                   "first chunk s", "steady chunk s", "wall s without compile",
+                                   "steps/s without compile", "mean Wk RMS", "failed roads",
+                                   "peak MiB"],
+                       "rows": mc_rows,
+                       "notes": ["each row a fresh process running jaxmr.study (class C roads "
+                                 "at 20 m/s, 1 ms samples) in chunks of roads synthesised inside "
+                                 "the compiled call; wall time includes the stable sub-step "
+                                 "probe, synthesis and the one compile; peak MiB is the "
+                                 "process's VmHWM"]})  # fmt: skip
     _common.write_report(f"scaling-{dtype}", args, f"Scaling with batch and duration ({dtype})",
                          tables, targets, dtype=dtype, failures=failures)  # fmt: skip
 

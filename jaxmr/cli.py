@@ -31,7 +31,9 @@ not given take the defaults of `jaxmr.road_grid.RoadGrid` (the roads),
 Errors are one line on stderr: a bad setting, an `--out` that is a file or not writable
 (checked before any work), or a checkpoint that is unreadable or from other settings
 exit with code 2. Ctrl-C exits with code 130 after printing the command that resumes the
-run from its last checkpoint.
+run from its last checkpoint. `jaxmr study` runs its roads in chunks
+(`jaxmr.montecarlo.study`), writes `study_checkpoint.npz` into `--out` after every chunk
+and continues from it with `--resume`, Ctrl-C likewise.
 
 JAX's persistent compilation cache is on (default `~/.cache/jaxmr/xla`; set
 `JAXMR_COMPILATION_CACHE` to another folder, or to `off`). The compiled design loss and
@@ -118,6 +120,8 @@ def _parser():
     s.add_argument("--design", metavar="PATH",
                    help="also study the design in a design.json from jaxmr design")
     s.add_argument("--out", default="results", help="output folder (default results/)")
+    s.add_argument("--resume", action="store_true",
+                   help="continue from out/study_checkpoint.npz")  # fmt: skip
     s.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.commands = {"design": d, "study": s, "identify": _identify_parser(sub)}
     return p
@@ -219,8 +223,8 @@ def run_identify(args):
 
 
 def run_study(args):
-    if not 1 <= args.realisations <= 10_000:
-        raise ConfigError(f"--realisations must be in [1, 10000]; got {args.realisations}")
+    if not 1 <= args.realisations <= 1_000_000:
+        raise ConfigError(f"--realisations must be in [1, 1000000]; got {args.realisations}")
     if not 0.5 <= args.duration <= 600.0:
         raise ConfigError(f"--duration must be in [0.5, 600] s; got {args.duration:g}")
     options = {}
@@ -240,7 +244,9 @@ def run_study(args):
           f"{' and the design' if values is not None else ''} ...", flush=True)  # fmt: skip
     name = f"design ({pathlib.Path(args.design).name}) + skyhook" if values is not None else ""
     configurations = design.study.study_configurations(values, name)
-    result = design.study.run_study(configurations, grid, progress=not args.no_progress)
+    result = design.study.run_study(configurations, grid, progress=not args.no_progress,
+                                    checkpoint=out / "study_checkpoint.npz",
+                                    resume=args.resume)  # fmt: skip
     result.to_csv(out / "study.csv")
     result.to_json(out / "study.json")
     note = design.report.optional_figures(design.report.plot_study, result, out / "study.png")
@@ -311,7 +317,7 @@ def run_design(args):
 
 
 def _resume_command(argv):
-    """The command line that resumes `jaxmr design` run with `argv`."""
+    """The command line that resumes `jaxmr design` or `jaxmr study` run with `argv`."""
     args = list(argv)
     if "--resume" not in args:
         args.append("--resume")
@@ -383,12 +389,14 @@ def main(argv=None):
     except (ConfigError, design.CheckpointError, design.study.DesignFileError) as e:
         print(f"jaxmr: error: {e}", file=sys.stderr)
         return 2
-    except design.OptimizationInterrupted as e:
+    except (design.OptimizationInterrupted, montecarlo.StudyInterrupted) as e:
+        done = (f"{e.step} steps" if isinstance(e, design.OptimizationInterrupted)
+                else f"{e.roads} road simulations")  # fmt: skip
         if e.checkpoint is None:
-            print(f"jaxmr: interrupted after {e.step} steps, before the first checkpoint; "
+            print(f"jaxmr: interrupted after {done}, before the first checkpoint; "
                   f"nothing to resume", file=sys.stderr)  # fmt: skip
         else:
-            print(f"jaxmr: interrupted after {e.step} steps (checkpoint {e.checkpoint}); "
+            print(f"jaxmr: interrupted after {done} (checkpoint {e.checkpoint}); "
                   f"resume with: {_resume_command(argv)}", file=sys.stderr)  # fmt: skip
         return 130
     except KeyboardInterrupt:

@@ -1,35 +1,18 @@
 r"""Monte Carlo studies: damper configurations over a grid of random ISO 8608 roads.
 
 `study` runs every configuration (a damper and an optional controller) over a
-`jaxmr.road_grid.RoadGrid` (road class × speed × realisation), each configuration in one
-vmapped call of the fixed-step engine that keeps only the integrals of the response (no
-time series, so memory does not grow with the batch), optionally sharded over devices with
-`jax.shard_map` along the batch axis (`jaxmr.parallel.batch_map`). All configurations see
-the same roads (common random numbers), so differences between them are not blurred by
-road-to-road scatter. `simulate_batch` is that batched simulation, shared with
-`jaxmr.design`.
-
-Per configuration and cell (class, speed) the result holds, for each metric, the mean, the
-sample standard deviation $s$ (ddof 1), the 5/50/95 % percentiles and the half-width
-$w = t_{(1+c)/2,\,n-1}\, s/\sqrt{n}$ of the two-sided confidence interval of the mean at
-level $c$ (Student $t$, $n$ realisations). `StudyResult.realisations_needed` inverts the
-normal approximation, $n = (z_{(1+c)/2}\, s / w)^2$, for a target half-width $w$.
-
-Metrics: `weighted_rms_acceleration` (ISO 2631-1 Wk-weighted RMS sprung acceleration,
-m/s²), `vdv` (vibration dose value, m/s^1.75), `travel_rms` (RMS suspension travel, m) and
-`tyre_load_ratio` (RMS dynamic over static tyre load, -).
-
-**Failed roads.** Every road's `jaxmr.engines.RESULTS` code is kept (`StudyResult.results`,
-by name, `jaxmr.simulate.result_names`): a road whose integration diverged, or whose
-damper field left its fitted range or whose circuit solve did not converge, is *failed*.
-The statistics include failed roads (a diverged road's NaN makes its cell's statistics
-NaN); `failed` counts them per cell, and the table and the files show the counts and say
-why.
+`jaxmr.road_grid.RoadGrid` (road class × speed × realisation) in chunks of roads, each chunk
+one compiled, vmapped call of the fixed-step engine that synthesises its roads and keeps
+only the integrals of the response (no time series), so memory grows with the chunk, not
+with the number of roads; optionally sharded over devices with `jax.shard_map` along the
+batch axis (`jaxmr.parallel.batch_map`). A long study writes a checkpoint after every
+chunk and resumes from it. All configurations see the same roads (common random numbers),
+so differences between them are not blurred by road-to-road scatter. `simulate_batch` is
+that batched simulation, shared with `jaxmr.design`. The result, its statistics and
+outputs are `jaxmr.study_result.StudyResult`.
 """
 
-import csv
 import dataclasses
-import json
 import math
 import pathlib
 
@@ -37,233 +20,25 @@ import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
-from scipy import stats as _stats
 
-from . import control, parallel
-from ._validation import check_positive
+from . import _checkpoint, control, parallel
 from .dampers import DisplacementSensitive, Linear
 from .engines import RK4Scan
-from .road_grid import RoadGrid
-from .simulate import (
-    failure_counts,
-    failure_lines,
-    result_message,
-    result_names,
-    simulate,
-    stable_substeps,
-)
+from .road_grid import RoadGrid, synthesise
+from .simulate import result_names, simulate, stable_substeps
+from .study_result import METRICS as METRICS
+from .study_result import STATISTICS as STATISTICS
+from .study_result import StudyResult as StudyResult
+from .study_result import sample_statistics as sample_statistics
 from .vehicles import QuarterCar
 
 PASSIVE_DAMPING = 1500.0
 """Passive reference damping [N·s/m] (ζ ≈ 0.3 on the default quarter car's body mode)."""
 
-METRICS = ("weighted_rms_acceleration", "vdv", "travel_rms", "tyre_load_ratio")
-"""Metric names (the `SimulationResult` properties), in the order of the result arrays."""
-
-STATISTICS = ("mean", "std", "p5", "p50", "p95", "half_width")
-"""Per-cell statistics of each metric."""
-
-_LABELS = {
-    "weighted_rms_acceleration": ("Wk RMS", "m/s²", 1.0),
-    "vdv": ("VDV", "m/s^1.75", 1.0),
-    "travel_rms": ("travel RMS", "mm", 1e3),
-    "tyre_load_ratio": ("tyre load ratio", "-", 1.0),
-}
-
-
-def _finite_or_none(x):
-    x = float(x)
-    return x if math.isfinite(x) else None
-
-
-@dataclasses.dataclass(frozen=True)
-class StudyResult:
-    """What `study` returns.
-
-    **Fields:**
-    - `configurations`: configuration names, in input order.
-    - `grid`: the `RoadGrid` of the study; `classes`, `speeds` [m/s], `realisations`,
-      `duration` [s], `dt` [s] and `seed` read it.
-    - `confidence`: the level of the confidence intervals.
-    - `samples`: `{configuration: {metric: array (n_classes, n_speeds, realisations)}}`,
-      the per-road values (float64 NumPy, SI units).
-    - `statistics`: `{configuration: {metric: {statistic: array (n_classes, n_speeds)}}}`
-      with the statistics of `STATISTICS`.
-    - `substeps`: `{configuration: RK4 sub-steps per road sample}`.
-    - `devices`: number of devices the batch was sharded over (1 when unsharded).
-    - `results`: `{configuration: str array (n_classes, n_speeds, realisations)}`, the name
-      of every road's `RESULTS` code (`"successful"` or one of
-      `jaxmr.simulate.FAILURES`); `None`: every road succeeded.
-    """
-
-    configurations: tuple
-    grid: RoadGrid
-    confidence: float
-    samples: dict
-    statistics: dict
-    substeps: dict
-    devices: int
-    results: dict | None = None
-
-    classes = property(lambda self: self.grid.classes, doc="ISO 8608 classes of the grid.")
-    speeds = property(lambda self: self.grid.speeds, doc="Speeds of the grid [m/s].")
-    realisations = property(lambda self: self.grid.realisations, doc="Roads per cell.")
-    duration = property(lambda self: self.grid.duration, doc="Road length [s].")
-    dt = property(lambda self: self.grid.dt, doc="Road sample step [s].")
-    seed = property(lambda self: self.grid.seed, doc="Key of the roads.")
-
-    def stat(self, configuration, metric, statistic="mean"):
-        """One statistic of one metric, array (n_classes, n_speeds)."""
-        return self.statistics[configuration][metric][statistic]
-
-    def failed(self, configuration):
-        """Failed roads (`RESULTS` code other than successful) per cell of one configuration,
-        int array (n_classes, n_speeds)."""
-        if self.results is None:
-            return np.zeros(self.grid.shape[:2], dtype=int)
-        return np.sum(self.results[configuration] != "successful", axis=-1)
-
-    def failures(self, configuration):
-        """`{code name: number of roads}` of the failed roads of one configuration (empty
-        when none failed)."""
-        return {} if self.results is None else failure_counts(self.results[configuration])
-
-    def failure_report(self):
-        """For each configuration with failed roads a `FAILED` line (how many of all roads;
-        the statistics include them) and one line per code with its count and message;
-        the empty string when every road succeeded."""
-        lines = []
-        for name in self.configurations:
-            lines += failure_lines(self.failures(name), self.grid.size,
-                                   f"roads of {name!r}; the statistics include them")  # fmt: skip
-        return "\n".join(lines)
-
-    def realisations_needed(self, metric, half_width):
-        r"""Realisations per cell for a confidence-interval half-width `half_width` (in the
-        metric's SI unit): $n = \lceil (z\,s/w)^2 \rceil$ with $z$ the normal quantile of
-        the study's `confidence` and $s$ the cell's sample standard deviation.
-
-        **Returns:** `{configuration: int array (n_classes, n_speeds)}`, each at least 1.
-        """
-        if metric not in METRICS:
-            raise ValueError(f"metric must be one of {', '.join(METRICS)}; got {metric!r}")
-        check_positive("half_width", half_width)
-        z = _stats.norm.ppf(0.5 * (1.0 + self.confidence))
-        out = {}
-        for name in self.configurations:
-            s = self.stat(name, metric, "std")
-            n = np.ceil((z * s / half_width) ** 2 * (1.0 - 1e-12))
-            out[name] = np.maximum(n, 1).astype(int)
-        return out
-
-    # --- output ---------------------------------------------------------------------------
-
-    def rows(self):
-        """Flat records: one dict per configuration × class × speed × metric."""
-        out = []
-        for name in self.configurations:
-            for i, c in enumerate(self.classes):
-                for j, v in enumerate(self.speeds):
-                    failed = int(self.failed(name)[i, j])
-                    for m in METRICS:
-                        rec = {"configuration": name, "road_class": c, "speed": float(v),
-                               "metric": m, "realisations": self.realisations,
-                               "failed": failed}  # fmt: skip
-                        for s in STATISTICS:
-                            rec[s] = float(self.statistics[name][m][s][i, j])
-                        out.append(rec)
-        return out
-
-    def table(self):
-        """The per-cell means ± confidence half-widths and failed roads as formatted text,
-        followed by `failure_report` when a road failed."""
-        pct = f"{100 * self.confidence:g} %"
-        head = f"{'configuration':<18}{'class':>6}{'speed':>8}"
-        for m in METRICS:
-            label, unit, _ = _LABELS[m]
-            head += f"{label + ' [' + unit + ']':>24}"
-        head += f"{'failed':>8}"
-        lines = [
-            f"mean ± {pct} confidence half-width over {self.realisations} realisations "
-            f"of {self.duration:g} s per cell; failed: roads whose run did not succeed",
-            head,
-            "-" * len(head),
-        ]
-        for name in self.configurations:
-            failed = self.failed(name)
-            for i, c in enumerate(self.classes):
-                for j, v in enumerate(self.speeds):
-                    line = f"{name:<18}{c:>6}{v:>8.1f}"
-                    for m in METRICS:
-                        scale = _LABELS[m][2]
-                        mean = self.stat(name, m, "mean")[i, j] * scale
-                        hw = self.stat(name, m, "half_width")[i, j] * scale
-                        line += f"{f'{mean:.4g} ± {hw:.2g}':>24}"
-                    lines.append(line + f"{f'{failed[i, j]}/{self.realisations}':>8}")
-        report = self.failure_report()
-        return "\n".join(lines + ([report] if report else []))
-
-    def to_csv(self, path):
-        """Write `rows()` as CSV (SI units)."""
-        rows = self.rows()
-        with pathlib.Path(path).open("w", newline="") as f:
-            writer = csv.DictWriter(f, fieldnames=list(rows[0]))
-            writer.writeheader()
-            writer.writerows(rows)
-
-    def to_json(self, path):
-        """Write the settings, statistics and per-road samples as JSON (SI units; NaN → null)."""
-
-        def lists(a):
-            return [[_finite_or_none(x) for x in row] for row in np.asarray(a)]
-
-        obj = {
-            "classes": list(self.classes),
-            "speeds": [float(v) for v in self.speeds],
-            "realisations": self.realisations,
-            "duration": self.duration,
-            "dt": self.dt,
-            "seed": self.seed,
-            "confidence": self.confidence,
-            "devices": self.devices,
-            "substeps": dict(self.substeps),
-            "configurations": {
-                name: {
-                    **{
-                        m: {
-                            **{s: lists(self.statistics[name][m][s]) for s in STATISTICS},
-                            "samples": [lists(a) for a in self.samples[name][m]],
-                        }
-                        for m in METRICS
-                    },
-                    "failed": self.failed(name).tolist(),
-                    "failures": self.failures(name),
-                    "results": None if self.results is None else self.results[name].tolist(),
-                }
-                for name in self.configurations
-            },
-            "messages": {code: result_message(code)
-                         for name in self.configurations for code in self.failures(name)},
-        }  # fmt: skip
-        pathlib.Path(path).write_text(json.dumps(obj, indent=1))
-
-
-def sample_statistics(x, confidence):
-    """Statistics over the last axis of `x` (e.g. `(n_classes, n_speeds, n)`): the
-    `STATISTICS` of the module docstring, the half-width from Student's t."""
-    n = x.shape[-1]
-    std = np.std(x, axis=-1, ddof=1) if n > 1 else np.full(x.shape[:-1], np.nan)
-    t = _stats.t.ppf(0.5 * (1.0 + confidence), n - 1) if n > 1 else np.nan
-    p5, p50, p95 = np.percentile(x, [5.0, 50.0, 95.0], axis=-1)
-    return {
-        "mean": np.mean(x, axis=-1),
-        "std": std,
-        "p5": p5,
-        "p50": p50,
-        "p95": p95,
-        "half_width": t * std / math.sqrt(n),
-    }
-
+CHUNK_SAMPLES = 2**23
+"""Road samples per compiled call of `study` by default (`default_chunk`): 838 roads of
+10 s at 1 ms. A chunk of 1,000 such NDS-MRD + skyhook roads peaked at 1.2 GB of resident
+memory in all (`benchmarks/scaling.py`)."""
 
 def stable_engine(vehicle, damper, dt, controller=None):
     """The fixed-step engine that keeps `vehicle` carrying `damper` (commanded by
@@ -295,14 +70,33 @@ def simulate_batch(road_batch, vehicle, damper, controller, engine, *, save=Fals
 
 
 @eqx.filter_jit
-def _metrics(batch, vehicle, damper, controller, engine, mesh):
-    """Batched `Road` → (metrics array (batch, len(METRICS)), `RESULTS` codes (batch,)),
-    sharded over `mesh` (or not, when `None`); compiled once per configuration
-    structure."""
+def _metrics(cells, duration, dt, vehicle, damper, controller, engine, mesh):
+    """Road cells `(keys, roughness, speeds)` (`RoadGrid.cells`) → (metrics array
+    (batch, len(METRICS)), `RESULTS` codes (batch,)): the roads synthesised inside the
+    compiled call, the batch sharded over `mesh` (or not, when `None`); compiled once per
+    configuration structure and chunk size."""
+    batch = synthesise(*cells, duration, dt)
     out = simulate_batch(batch, vehicle, damper, controller, engine, mesh=mesh)
     values = [getattr(out, m) for m in METRICS]
     stacked = jnp.stack([jnp.asarray(v, dtype=values[0].dtype) for v in values], axis=-1)
     return parallel.replicated((stacked, out.result), mesh)
+
+
+def default_chunk(grid, devices=1):
+    """The roads per compiled call of `study`: as many as hold `CHUNK_SAMPLES` road samples
+    (at least one), at most the whole grid, rounded up to a multiple of `devices`."""
+    samples = round(grid.duration / grid.dt) + 1
+    n = min(grid.size, max(1, CHUNK_SAMPLES // samples))
+    return devices * math.ceil(n / devices)
+
+
+class StudyInterrupted(KeyboardInterrupt):  # noqa: N818 (it is a KeyboardInterrupt)
+    """Ctrl-C during `study`: `roads` simulations (over all configurations) were completed
+    and, when `checkpoint` is not `None`, written there (resume with `resume=True`)."""
+
+    def __init__(self, roads, checkpoint):
+        super().__init__(roads, checkpoint)
+        self.roads, self.checkpoint = roads, checkpoint
 
 
 def default_grid():
@@ -324,6 +118,10 @@ def study(
     vehicle=None,
     confidence=0.95,
     sharded=None,
+    chunk=None,
+    checkpoint=None,
+    resume=False,
+    progress=None,
 ):
     """Monte Carlo study of damper configurations over random ISO 8608 roads.
 
@@ -331,21 +129,33 @@ def study(
     - `configurations`: dict name → `(damper, controller or None)`. Tabulate MR piston
       dampers (`.tabulated()`) first: it is several times faster.
     - `grid`: the `RoadGrid` of roads (default `default_grid()`: classes B–D × 10, 20,
-      30 m/s × 8 realisations of 10 s, sampled every 1 ms, seed 0).
+      30 m/s × 8 realisations of 10 s, sampled every 2 ms, seed 0).
     - `classes` (ISO 8608 letters), `speeds` [m/s], `realisations` (random phase sets per
       cell, ≥ 1; ≥ 2 for a spread), `duration` [s], `dt` [s], `seed`: each given (not
       `None`) replaces that field of `grid`.
     - `vehicle`: default `QuarterCar()`.
     - `confidence`: level of the confidence interval of the mean, in (0, 1).
-    - `sharded`: shard the road batch over all devices with `jax.shard_map`. `None`
-      shards when there are several devices and the batch divides evenly among them;
-      `True` always shards, padding the batch to a multiple of the device count (the
-      padding is dropped); `False` never shards.
+    - `sharded`: shard each chunk's road batch over all devices with `jax.shard_map`
+      (padded to a multiple of the device count; the padding is dropped). `None` shards
+      when there are several devices; `False` never shards.
+    - `chunk`: roads per compiled call (an integer ≥ 1, rounded up to a multiple of the
+      devices sharded over); default `default_chunk` (`CHUNK_SAMPLES` road samples). The
+      roads of a chunk are synthesised inside its call, so memory grows with `chunk`,
+      not with the grid (the last chunk is padded: one compile per configuration).
+    - `checkpoint`: a file path (`.npz`) written after every chunk, atomically; with
+      `resume=True` and an existing checkpoint of the same configurations, vehicle and
+      grid (`jaxmr._checkpoint.fingerprint`), the chunks it holds are not run again and
+      the result is the uninterrupted run's; one of other settings, or an unreadable one,
+      raises `CheckpointError`.
+    - `progress(done, total, name)`: called before the first chunk and after each one with
+      the roads simulated so far over all configurations, their total and the current
+      configuration's name (e.g. to update a progress bar).
 
     **Returns:** a `StudyResult` (its `results` name every road's outcome; `table` counts
     the failed roads).
 
-    **Raises:** `ValueError` naming the bad argument.
+    **Raises:** `ValueError` naming the bad argument; `CheckpointError` (see `checkpoint`);
+    `StudyInterrupted` on Ctrl-C, after the last completed chunk was written.
     """
     if not isinstance(configurations, dict) or not configurations:
         raise ValueError("configurations must be a non-empty dict name → (damper, controller)")
@@ -362,32 +172,76 @@ def study(
         raise ValueError(f"confidence must lie in (0, 1); got {confidence!r}")
     if sharded not in (None, True, False):
         raise ValueError(f"sharded must be None, True or False; got {sharded!r}")
+    if chunk is not None and (isinstance(chunk, bool) or not isinstance(chunk, int | np.integer)
+                              or chunk < 1):  # fmt: skip
+        raise ValueError(f"chunk must be a positive integer (roads); got {chunk!r}")
 
     vehicle = QuarterCar() if vehicle is None else vehicle
-    batch = grid.roads()
     n_dev = jax.device_count()
-    if sharded is None:
-        sharded = n_dev > 1 and grid.size % n_dev == 0
+    sharded = n_dev > 1 if sharded is None else sharded
     mesh = parallel.batch_mesh() if sharded else None
+    devices = n_dev if sharded else 1
+    chunk = default_chunk(grid, devices) if chunk is None else devices * -(-int(chunk) // devices)
+    names, size = list(configurations), grid.size
+    values = {name: np.full((size, len(METRICS)), np.nan) for name in names}
+    codes = {name: np.full(size, "", dtype="<U32") for name in names}
+    done = dict.fromkeys(names, 0)
+    path = None if checkpoint is None else pathlib.Path(checkpoint)
+    settings_id = None
+    if path is not None:
+        meta = {"grid": dataclasses.asdict(grid), "configurations": names}
+        settings_id = _checkpoint.fingerprint((configurations, vehicle), meta)
+    if path is not None and resume and path.exists():
+        keys = [f"{kind}_{k}" for k in range(len(names)) for kind in ("values", "codes")]
+        stored = _checkpoint.read(path, settings_id, ["done", *keys],
+                                  "configurations, vehicle or road grid")  # fmt: skip
+        for k, name in enumerate(names):
+            done[name] = int(stored["done"][k])
+            values[name], codes[name] = stored[f"values_{k}"], stored[f"codes_{k}"]
 
-    samples, statistics, substeps, results = {}, {}, {}, {}
-    for name, (damper, controller) in configurations.items():
-        engine = stable_engine(vehicle, damper, grid.dt, controller)
-        values, codes = _metrics(batch, vehicle, damper, controller, engine, mesh)
-        values = np.asarray(values, dtype=np.float64)
-        samples[name] = {m: values[:, k].reshape(grid.shape) for k, m in enumerate(METRICS)}
-        statistics[name] = {m: sample_statistics(samples[name][m], confidence) for m in METRICS}
-        substeps[name] = engine.substeps
-        results[name] = result_names(codes).reshape(grid.shape)
+    def save():
+        arrays = {f"{kind}_{k}": (values if kind == "values" else codes)[name]
+                  for k, name in enumerate(names) for kind in ("values", "codes")}  # fmt: skip
+        _checkpoint.write(path, settings_id, done=np.asarray([done[n] for n in names]), **arrays)
+
+    cells = grid.cells()
+    substeps, total = {}, len(names) * size
+    try:
+        for name in names:
+            damper, controller = configurations[name]
+            engine = stable_engine(vehicle, damper, grid.dt, controller)
+            substeps[name] = engine.substeps
+            while done[name] < size:
+                if progress is not None:
+                    progress(sum(done.values()), total, name)
+                start = done[name]
+                take = np.minimum(np.arange(start, start + chunk), size - 1)  # last padded
+                part = jax.tree_util.tree_map(lambda a, take=take: a[take], cells)
+                v, c = _metrics(part, grid.duration, grid.dt, vehicle, damper, controller,
+                                engine, mesh)  # fmt: skip
+                n = min(chunk, size - start)
+                values[name][start:start + n] = np.asarray(v, dtype=np.float64)[:n]
+                codes[name][start:start + n] = result_names(c)[:n]
+                done[name] = start + n
+                if path is not None:
+                    save()
+    except KeyboardInterrupt:
+        written = path if path is not None and path.exists() else None
+        raise StudyInterrupted(sum(done.values()), written) from None
+    if progress is not None:
+        progress(total, total, names[-1])
+    samples = {name: {m: values[name][:, k].reshape(grid.shape) for k, m in enumerate(METRICS)}
+               for name in names}  # fmt: skip
     return StudyResult(
-        configurations=tuple(configurations),
+        configurations=tuple(names),
         grid=grid,
         confidence=float(confidence),
         samples=samples,
-        statistics=statistics,
+        statistics={name: {m: sample_statistics(x, confidence) for m, x in s.items()}
+                    for name, s in samples.items()},  # fmt: skip
         substeps=substeps,
-        devices=n_dev if sharded else 1,
-        results=results,
+        devices=devices,
+        results={name: codes[name].reshape(grid.shape) for name in names},
     )
 
 

@@ -108,18 +108,31 @@ class RoadGrid:
                                    realisations=max(1, math.ceil(minimum / cells)),
                                    seed=self.seed + 1)  # fmt: skip
 
-    def roads(self, key=None):
-        """The batched `Road` of the grid (leading axis of `size`, class-major, then speed,
-        then realisation), one random phase set each, drawn from `key` (default
-        `jax.random.key(seed)`)."""
+    def cells(self, key=None):
+        """Each road's random key, ISO 8608 roughness [m³] and speed [m/s], as three arrays
+        of length `size` in the order of `roads` (the keys split from `key`, default
+        `jax.random.key(seed)`): a slice of them is a slice of the grid's roads
+        (`synthesise`), so a long study builds its roads a chunk at a time."""
         key = jax.random.key(self.seed) if key is None else key
         n = self.realisations
         cells = [(c, v) for c in self.classes for v in self.speeds for _ in range(n)]
         keys = jax.random.split(key, len(cells))
         roughness = jnp.asarray([_roads.iso8608_roughness(c) for c, _ in cells])
-        speeds = jnp.asarray([v for _, v in cells])
+        return keys, roughness, jnp.asarray([v for _, v in cells])
 
-        def one(k, g, v):
-            return _roads.iso8608(g, speed=v, duration=self.duration, dt=self.dt, key=k)
+    def roads(self, key=None):
+        """The batched `Road` of the grid (leading axis of `size`, class-major, then speed,
+        then realisation), one random phase set each, drawn from `key` (default
+        `jax.random.key(seed)`)."""
+        return synthesise(*self.cells(key), self.duration, self.dt)
 
-        return jax.vmap(one)(keys, roughness, speeds)
+
+def synthesise(keys, roughness, speeds, duration, dt):
+    """The batched `Road` of the roads `(keys, roughness, speeds)` (from `RoadGrid.cells`,
+    or a slice of them), each `duration` [s] long, sampled every `dt` [s]; traceable in
+    the three arrays (`duration` and `dt` set the shape)."""
+
+    def one(k, g, v):
+        return _roads.iso8608(g, speed=v, duration=duration, dt=dt, key=k)
+
+    return jax.vmap(one)(keys, roughness, speeds)

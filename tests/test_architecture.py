@@ -17,7 +17,7 @@ ROOT = pathlib.Path(jaxmr.__file__).parent
 # module takes the rank of its longest listed prefix. The B–H laws of steels and of MR
 # suspensions (`magnetics.materials`) sit with the fluids, which are made of them.
 LAYERS = {
-    "_numerics": 0, "_validation": 0, "_fields": 0,
+    "_numerics": 0, "_validation": 0, "_fields": 0, "_checkpoint": 0,
     "fluids": 1, "magnetics.materials": 1,
     "magnetics": 2, "magnetics.mount_circuit": 2,
     "flow": 3, "hydraulics": 3,
@@ -28,7 +28,7 @@ LAYERS = {
     "rig": 8,
     "simulate": 9,
     "metrics": 10, "parallel": 10,
-    "road_grid": 11, "montecarlo": 11,
+    "road_grid": 11, "montecarlo": 11, "study_result": 11,
     "design": 12, "design.fields": 12, "identify": 12,
     "config": 13, "cli": 13,
 }  # fmt: skip

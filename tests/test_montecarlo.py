@@ -16,7 +16,7 @@ import jaxmr
 from jaxmr import montecarlo
 from jaxmr.dampers import Linear
 from jaxmr.engines import RK4Scan
-from jaxmr.road_grid import RoadGrid
+from jaxmr.road_grid import RoadGrid, synthesise
 
 from .helpers import forced_cpu_devices_env
 
@@ -161,6 +161,62 @@ def test_outputs(result, tmp_path):
         for k in failed.ravel():
             assert next(rows).endswith(f" {k}/{R}")
     assert ("FAILED" in text) == (result.failed("nds").sum() > 0)
+
+
+def test_chunked_study_resumes_from_its_checkpoint_to_the_one_chunk_result(
+        result, configurations, tmp_path):  # fmt: skip
+    # 12 roads per configuration in chunks of 5 (the last padded from 2): interrupted by
+    # Ctrl-C before the second configuration's second chunk, then resumed
+    ck, calls = tmp_path / "study.npz", []
+    kw = dict(classes=CLASSES, speeds=SPEEDS, realisations=R, duration=DURATION, dt=DT, seed=3,
+              sharded=False, chunk=5, checkpoint=ck)  # fmt: skip
+
+    def interrupt(done, total, name):
+        calls.append((done, total, name))
+        if (done, name) == (17, "nds"):
+            raise KeyboardInterrupt
+
+    with pytest.raises(montecarlo.StudyInterrupted) as info:
+        jaxmr.study(configurations, progress=interrupt, **kw)
+    assert isinstance(info.value, KeyboardInterrupt)
+    assert (info.value.roads, info.value.checkpoint) == (17, ck)
+    assert calls == [(0, 24, "passive"), (5, 24, "passive"), (10, 24, "passive"),
+                     (12, 24, "nds"), (17, 24, "nds")]  # fmt: skip
+    calls.clear()
+    resumed = jaxmr.study(configurations, progress=lambda *a: calls.append(a), resume=True, **kw)
+    assert calls == [(17, 24, "nds"), (22, 24, "nds"), (24, 24, "nds")]  # the 2 chunks left
+    assert resumed.substeps == result.substeps and resumed.devices == 1
+    for name in configurations:
+        np.testing.assert_array_equal(resumed.results[name], result.results[name])
+        for m in montecarlo.METRICS:
+            np.testing.assert_allclose(resumed.samples[name][m], result.samples[name][m],
+                                       rtol=1e-12, atol=0)  # fmt: skip
+            np.testing.assert_allclose(resumed.stat(name, m), result.stat(name, m), rtol=1e-12)
+    # a checkpoint of other settings, or an unreadable one, is refused naming the file
+    with pytest.raises(jaxmr.design.CheckpointError, match="other settings") as info:
+        jaxmr.study(configurations, resume=True, **{**kw, "seed": 4})
+    assert str(ck) in str(info.value)
+    ck.write_bytes(b"not a checkpoint")
+    with pytest.raises(jaxmr.design.CheckpointError, match="unreadable"):
+        jaxmr.study(configurations, resume=True, **kw)
+
+
+def test_chunk_size_and_the_grid_cells():
+    grid = RoadGrid(realisations=200, duration=10.0, dt=1e-3)
+    assert montecarlo.default_chunk(grid) == 2**23 // 10_001 == 838
+    assert montecarlo.default_chunk(grid, devices=4) == 840
+    small = RoadGrid(classes=("C",), speeds=(20.0,), realisations=3, duration=1.0, dt=1e-3)
+    assert montecarlo.default_chunk(small) == 3 and montecarlo.default_chunk(small, 2) == 4
+    for bad in (0, -1, 2.5, True):
+        with pytest.raises(ValueError, match="chunk"):
+            jaxmr.study({"p": (Linear(damping=1500.0), None)}, small, chunk=bad)
+    # a slice of the cells synthesises the same roads as that slice of the grid's roads
+    grid = RoadGrid(classes=("B", "D"), speeds=(10.0, 30.0), realisations=2, duration=0.5)
+    whole = grid.roads()
+    cells = grid.cells()
+    part = synthesise(*(a[3:7] for a in cells), grid.duration, grid.dt)
+    for field in ("height", "velocity", "speed", "t"):
+        np.testing.assert_array_equal(getattr(part, field), getattr(whole, field)[3:7])
 
 
 def test_failed_roads_are_counted_named_and_reported():

@@ -5,6 +5,7 @@ the Monte Carlo study and the NDS-MRD tabulation are replaced by stand-ins."""
 import json
 import math
 import re
+import shlex
 
 import numpy as np
 import pytest
@@ -21,6 +22,9 @@ def _fake_study(configurations, grid, **kwargs):
                for name in configurations}  # fmt: skip
     statistics = {name: {m: montecarlo.sample_statistics(x, 0.95) for m, x in s.items()}
                   for name, s in samples.items()}  # fmt: skip
+    if kwargs.get("progress") is not None:  # as the real study reports its last chunk
+        kwargs["progress"](len(configurations) * grid.size, len(configurations) * grid.size,
+                           list(configurations)[-1])  # fmt: skip
     return montecarlo.StudyResult(configurations=tuple(configurations), grid=grid,
                                   confidence=0.95, samples=samples, statistics=statistics,
                                   substeps={n: 1 for n in configurations}, devices=1)  # fmt: skip
@@ -83,6 +87,34 @@ def test_study_shows_a_progress_bar_unless_asked_not_to(tmp_path, capsys, fast_s
     assert "jaxmr study: 100%" in capsys.readouterr().err
 
 
+def test_study_checkpoints_resumes_and_prints_the_resume_command(tmp_path, capsys, fast_study,
+                                                                 monkeypatch):  # fmt: skip
+    seen = []
+
+    def study(configurations, grid, **kwargs):
+        seen.append(kwargs)
+        return _fake_study(configurations, grid, **kwargs)
+
+    monkeypatch.setattr(montecarlo, "study", study)
+    argv = ["study", "--classes", "C", "--realisations", "2", "--out", str(tmp_path),
+            "--no-progress"]  # fmt: skip
+    assert cli.main(argv) == 0 and cli.main([*argv, "--resume"]) == 0
+    assert [(k["checkpoint"], k["resume"]) for k in seen] == [
+        (tmp_path / "study_checkpoint.npz", False), (tmp_path / "study_checkpoint.npz", True)]
+    capsys.readouterr()
+
+    def interrupted(configurations, grid, **kwargs):
+        raise montecarlo.StudyInterrupted(5, kwargs["checkpoint"])
+
+    monkeypatch.setattr(montecarlo, "study", interrupted)
+    assert cli.main(argv) == 130
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1
+    ck = tmp_path / "study_checkpoint.npz"
+    assert f"interrupted after 5 road simulations (checkpoint {ck})" in err
+    assert err.rstrip().endswith("resume with: jaxmr " + shlex.join([*argv, "--resume"]))
+
+
 @pytest.mark.parametrize("option, value, message", [
     ("--classes", "B,Z", r"--classes must be a non-empty list of 'A'…'H'; got \['B', 'Z'\]"),
     ("--speeds", "10,fast", r"--speeds must be a comma-separated list; got '10,fast'"),
@@ -118,13 +150,18 @@ def test_read_design_names_the_file_and_the_bad_entry(tmp_path, changes, message
         design.study.read_design(tmp_path / "other.json")
 
 
-def test_run_study_merges_configurations_on_the_same_roads(monkeypatch):
-    monkeypatch.setattr(montecarlo, "study", _fake_study)
-    grid = mr.RoadGrid(classes=("C",), speeds=(20.0,), realisations=2)
-    pairs = {"a": (mr.dampers.Linear(damping=1.0), None), "b": (mr.dampers.Linear(), None)}
-    result = design.study.run_study(pairs, grid, progress=False)
-    assert result.configurations == ("a", "b") and result.grid == grid
-    assert set(result.samples) == set(result.statistics) == set(result.substeps) == {"a", "b"}
+def test_run_study_counts_roads_in_its_bar_and_checkpoints_them(tmp_path, capsys):
+    grid = mr.RoadGrid(classes=("C",), speeds=(20.0,), realisations=3, duration=0.5, dt=1e-3)
+    pairs = {"a": (mr.dampers.Linear(damping=1000.0), None), "b": (mr.dampers.Linear(), None)}
+    ck = tmp_path / "study_checkpoint.npz"
+    result = design.study.run_study(pairs, grid, checkpoint=ck)
+    err = capsys.readouterr().err
+    assert "jaxmr study: 100%" in err and "6/6" in err and "road" in err
+    assert result.configurations == ("a", "b") and ck.exists()
+    again = design.study.run_study(pairs, grid, progress=False, checkpoint=ck, resume=True)
+    for name in pairs:
+        for m in montecarlo.METRICS:
+            np.testing.assert_array_equal(again.samples[name][m], result.samples[name][m])
 
 
 # ---------------------------------------------------------------------------------------

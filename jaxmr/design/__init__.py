@@ -20,6 +20,7 @@ result = jaxmr.design.optimize(problem, steps=20)
 ```
 """
 
+from .._checkpoint import CheckpointError as CheckpointError
 from ..road_grid import RoadGrid as RoadGrid
 from . import report as report
 from . import study as study
@@ -30,7 +31,6 @@ from .nds import conventional_problem as conventional_problem
 from .nds import default_problem as default_problem
 from .nds import nds_initial_design as nds_initial_design
 from .nds import nds_parameters as nds_parameters
-from .optimize import CheckpointError as CheckpointError
 from .optimize import OptimizationInterrupted as OptimizationInterrupted
 from .optimize import OptimizeResult as OptimizeResult
 from .optimize import converged as converged

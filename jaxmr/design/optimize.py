@@ -11,18 +11,17 @@ given): a checkpoint of other settings, or an unreadable one, is refused with a
 last completed step to the checkpoint and is re-raised as `OptimizationInterrupted`.
 """
 
-import hashlib
 import json
 import math
 import pathlib
-import re
-import zipfile
 
 import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
 import optax
+
+from .. import _checkpoint
 
 
 class OptimizeResult(eqx.Module):
@@ -59,10 +58,6 @@ def converged(losses, tolerance, window=10):
     return abs(last - before) < tolerance * abs(last)
 
 
-class CheckpointError(ValueError):
-    """A checkpoint that cannot be resumed (unreadable, or written with other settings)."""
-
-
 class OptimizationInterrupted(KeyboardInterrupt):  # noqa: N818 (it is a KeyboardInterrupt)
     """Ctrl-C during `optimize`: `step` steps were completed and, when `checkpoint` is not
     `None`, written there (resume with `resume=True`)."""
@@ -76,49 +71,24 @@ def fingerprint(problem, steps, settings=None):
     """A hex digest of what a run's result depends on: every array of `problem` (bytes,
     shape, dtype), its structure (static fields, without memory addresses), `steps` and
     the JSON-able `settings` (e.g. the learning rate)."""
-    leaves, treedef = jax.tree_util.tree_flatten(problem)
-    h = hashlib.sha256(re.sub(r" at 0x[0-9a-fA-F]+", "", str(treedef)).encode())
-    for leaf in leaves:
-        if eqx.is_array_like(leaf):
-            a = np.asarray(leaf)
-            h.update(f"{a.dtype}{a.shape}".encode() + a.tobytes())
-        else:
-            h.update(type(leaf).__qualname__.encode())
-    h.update(json.dumps({"steps": steps, "settings": settings}, sort_keys=True).encode())
-    return h.hexdigest()
+    return _checkpoint.fingerprint(problem, {"steps": steps, "settings": settings})
 
 
 def _checkpoint_write(path, step, params, opt_state, history, settings_id):
     leaves = jax.tree_util.tree_leaves(opt_state)
     arrays = {f"opt_{k}": np.asarray(x) for k, x in enumerate(leaves)}
-    tmp = path.with_suffix(".tmp.npz")
-    np.savez(tmp, step=step, params=np.asarray(params), history=json.dumps(history),
-             settings=settings_id, **arrays)  # fmt: skip
-    tmp.replace(path)
+    _checkpoint.write(path, settings_id, step=step, params=np.asarray(params),
+                      history=json.dumps(history), **arrays)  # fmt: skip
 
 
 def _checkpoint_read(path, opt_state, settings_id):
-    fix = "delete it, or run without --resume (resume=False) to start again"
     leaves, treedef = jax.tree_util.tree_flatten(opt_state)
-    try:
-        with np.load(path, allow_pickle=False) as data:
-            stored = str(data["settings"]) if "settings" in data else None
-            if stored != settings_id:
-                raise CheckpointError(
-                    f"checkpoint {path} was written by a run with other settings (problem, "
-                    f"road grid, steps or learning rate); {fix}, or resume with the settings "
-                    f"that wrote it"
-                )
-            restored = [jnp.asarray(data[f"opt_{k}"]) for k in range(len(leaves))]
-            history = json.loads(str(data["history"]))
-            step, params = int(data["step"]), jnp.asarray(data["params"])
-    except CheckpointError:
-        raise
-    except (OSError, ValueError, EOFError, KeyError, zipfile.BadZipFile) as e:
-        raise CheckpointError(
-            f"checkpoint {path} is unreadable (empty, truncated or not a jaxmr checkpoint: "
-            f"{type(e).__name__}); {fix}"
-        ) from None
+    names = ["step", "params", "history", *(f"opt_{k}" for k in range(len(leaves)))]
+    data = _checkpoint.read(path, settings_id, names,
+                            "problem, road grid, steps or learning rate")  # fmt: skip
+    restored = [jnp.asarray(data[f"opt_{k}"]) for k in range(len(leaves))]
+    history = json.loads(str(data["history"]))
+    step, params = int(data["step"]), jnp.asarray(data["params"])
     return step, params, jax.tree_util.tree_unflatten(treedef, restored), history
 
 

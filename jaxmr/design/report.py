@@ -258,7 +258,7 @@ def study_caption(result):
 def plot_study(result, path):
     """The study figure (PNG): each metric against speed, one panel per class, one line
     per configuration with `study_error_bars`, captioned by `study_caption`."""
-    from ..montecarlo import _LABELS, METRICS
+    from ..study_result import METRIC_LABELS, METRICS
 
     nc = len(result.classes)
     fig, axes = _figure(len(METRICS), nc, figsize=(3.2 * nc + 1, 9.4))
@@ -266,7 +266,7 @@ def plot_study(result, path):
     speeds = np.asarray(result.speeds, dtype=float)
     last = len(METRICS) - 1
     for (r, m), (i, c) in itertools.product(enumerate(METRICS), enumerate(result.classes)):
-        label, unit, scale = _LABELS[m]
+        label, unit, scale = METRIC_LABELS[m]
         ax = axes[r, i]
         for name in result.configurations:
             mean, lower, upper = (scale * a[i] for a in study_error_bars(result, name, m))

@@ -7,8 +7,7 @@ radian `si_value` beside them) and checks it; `design_configuration` builds that
 NDS-MRD (field tabulated, as in the design problem) and skyhook controller;
 `study_configurations` adds it to the study's reference pair
 (`jaxmr.montecarlo.default_configurations`). `run_study` runs `jaxmr.montecarlo.study`
-one configuration at a time on the same roads (common random numbers, so the merged
-result equals one call with every configuration) and shows a progress bar over them.
+with a progress bar over the roads, checkpointed after every chunk of roads.
 """
 
 import json
@@ -99,37 +98,35 @@ def study_configurations(design=None, name="design + skyhook"):
     return configurations
 
 
-def run_study(configurations, grid, *, progress=True):
-    """`jaxmr.montecarlo.study(configurations, grid)`, one configuration at a time on the
-    same roads, with a tqdm bar over the configurations when `progress`.
+def run_study(configurations, grid, *, progress=True, checkpoint=None, resume=False):
+    """`jaxmr.montecarlo.study(configurations, grid)` with a tqdm bar over the roads of
+    every configuration when `progress` (it says "compiling" before each configuration's
+    first chunk), writing `checkpoint` after every chunk and resuming from it when
+    `resume` (`jaxmr.montecarlo.study`).
 
-    **Returns:** the `StudyResult` of all configurations (the same as one call)."""
-    parts, bar = [], None
-    if progress:
-        from tqdm.auto import tqdm
+    **Returns:** its `StudyResult`."""
+    if not progress:
+        return montecarlo.study(configurations, grid, checkpoint=checkpoint, resume=resume)
+    from tqdm.auto import tqdm
 
-        bar = tqdm(total=len(configurations), desc="jaxmr study", unit="configuration")
+    bar = tqdm(total=len(configurations) * grid.size, desc="jaxmr study", unit="road")
+    state = {"name": None}
+
+    def show(done, total, name):
+        bar.update(done - bar.n)
+        now = time.perf_counter()
+        if name != state["name"]:  # its first chunk compiles the simulation
+            state.update(name=name, since=None)
+            bar.set_postfix_str(f"{name}: compiling ...")
+        elif state["since"] is None:  # the rate counts from the end of the first chunk
+            state["since"] = (now, done)
+            bar.set_postfix_str(f"{name}: compiled")
+        else:
+            t0, d0 = state["since"]
+            bar.set_postfix_str(f"{name}: {(done - d0) / (now - t0):.0f} roads/s")
+
     try:
-        for name, pair in configurations.items():
-            if bar is not None:
-                bar.set_postfix_str(f"{name} ({grid.size} roads) ...")
-            t0 = time.perf_counter()
-            parts.append(montecarlo.study({name: pair}, grid))
-            if bar is not None:
-                bar.set_postfix_str(f"{name}: {time.perf_counter() - t0:.0f} s")
-                bar.update(1)
+        return montecarlo.study(configurations, grid, checkpoint=checkpoint, resume=resume,
+                                progress=show)  # fmt: skip
     finally:
-        if bar is not None:
-            bar.close()
-    first = parts[0]
-    merged = {field: {} for field in ("samples", "statistics", "substeps", "results")}
-    for part in parts:
-        for field in ("samples", "statistics", "substeps"):
-            merged[field].update(getattr(part, field))
-        merged["results"].update({name: part.results[name] if part.results else
-                                  np.full(part.grid.shape, "successful")
-                                  for name in part.configurations})  # fmt: skip
-    return montecarlo.StudyResult(
-        configurations=tuple(configurations), grid=first.grid, confidence=first.confidence,
-        devices=first.devices, **merged,
-    )  # fmt: skip
+        bar.close()
