@@ -13,9 +13,10 @@ gradient (the gradient's peak includes the forward's; both include compilation).
 - versus duration: 1, 2, 5, 10 s at batch 8 (`--quick`: 0.5 and 1 s at batch 8);
 - the Monte Carlo rows: `jaxmr.study` (the library's chunked study, as `jaxmr study`
   runs it) of 10,000 and of 100,000 roads of 10 s forward (full run only; the first is the
-  ≤ 120 s target), each in chunks of 1,000 roads synthesised inside the compiled call, so
-  the memory does not grow with the number of roads: the 100,000-road row shows it
-  (about 25 minutes on 2 cores). The wall time includes the stable sub-step probe, road
+  ≤ 120 s target), each in the library's default chunks (`jaxmr.montecarlo.default_chunk`:
+  840 roads on 2 devices) synthesised inside the compiled call, so the memory does not
+  grow with the number of roads: the 100,000-road row shows it (about 20 minutes on 2
+  cores). The wall time includes the stable sub-step probe, road
   synthesis and the one compile. `--quick` runs the same code on 200 roads of 1 s, no
   target. The road batch of each chunk is sharded over `jaxmr.cli.cpu_devices()` CPU
   devices, as `jaxmr study` and `jaxmr design` run it (`jaxmr.parallel`: XLA runs one
@@ -66,7 +67,8 @@ def child(spec):
 
 def montecarlo(spec, car, damper, controller, base_mib):
     """`jaxmr.study` of one configuration on `spec["roads"]` class C roads at 20 m/s, in
-    chunks of `spec["chunk"]` roads, timed chunk by chunk through its `progress` calls."""
+    chunks of `spec["chunk"]` roads (`None`: the library default), timed chunk by chunk
+    through its `progress` calls."""
     import engines
     import jax
     import numpy as np
@@ -77,7 +79,8 @@ def montecarlo(spec, car, damper, controller, base_mib):
                        duration=spec["duration"], dt=engines.DT, seed=0)  # fmt: skip
     marks = []
     t0 = time.perf_counter()
-    res = mr.study({"nds": (damper, controller)}, grid, vehicle=car, chunk=spec["chunk"],
+    chunk = spec["chunk"] or mr.montecarlo.default_chunk(grid, jax.device_count())
+    res = mr.study({"nds": (damper, controller)}, grid, vehicle=car, chunk=chunk,
                    progress=lambda done, total, name: marks.append(time.perf_counter()))
     wall = time.perf_counter() - t0
     chunks = np.diff(marks)  # the first includes the compile
@@ -89,7 +92,7 @@ def montecarlo(spec, car, damper, controller, base_mib):
             "mean_wk_rms": float(np.mean(res.samples["nds"]["weighted_rms_acceleration"])),
             "failed": int(res.failed("nds").sum()), "base_mib": base_mib,
             "peak_mib": _common.peak_rss_mib(), "substeps": res.substeps["nds"],
-            "devices": res.devices, "jax_devices": jax.device_count()}  # fmt: skip
+            "devices": res.devices, "chunk": chunk}  # fmt: skip
 
 
 def main(argv=None):
@@ -100,7 +103,7 @@ def main(argv=None):
         runs = [{"roads": 200, "chunk": 100, "duration": 1.0}]
     else:
         d0, batches, b0, durations = 1.0, (1, 8, 64, 512), 8, (1.0, 2.0, 5.0, 10.0)
-        runs = [{"roads": n, "chunk": 1000, "duration": 10.0} for n in (10_000, 100_000)]
+        runs = [{"roads": n, "chunk": None, "duration": 10.0} for n in (10_000, 100_000)]
     from jaxmr.cli import cpu_devices
 
     for run in runs:
@@ -140,7 +143,7 @@ def main(argv=None):
         if "error" in r:
             failures.append(f"Monte Carlo, {run['roads']} roads: {r['error']}")
             continue
-        mc_rows.append([run["roads"], run["duration"], run["chunk"], r["devices"], r["wall_s"],
+        mc_rows.append([run["roads"], run["duration"], r["chunk"], r["devices"], r["wall_s"],
                         r["first_chunk_s"], r["steady_chunk_s"], r["without_compile_s"],
                         r["steps_per_s"], r["mean_wk_rms"], r["failed"], r["peak_mib"]])
         if run["roads"] == 10_000 and not args.quick and not args.x64:
