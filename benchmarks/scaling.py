@@ -90,7 +90,8 @@ def montecarlo(spec, car, damper, controller, base_mib):
             "without_compile_s": steady * len(chunks), "chunks": len(chunks),
             "steps_per_s": steps / (steady * len(chunks)),
             "mean_wk_rms": float(np.mean(res.samples["nds"]["weighted_rms_acceleration"])),
-            "failed": int(res.failed("nds").sum()), "base_mib": base_mib,
+            "failed": int(res.failed("nds").sum()), "failures": res.failures("nds"),
+            "base_mib": base_mib,
             "peak_mib": _common.peak_rss_mib(), "substeps": res.substeps["nds"],
             "devices": res.devices, "chunk": chunk}  # fmt: skip
 
@@ -136,7 +137,7 @@ def main(argv=None):
          "columns": columns, "rows": by_duration},
     ]  # fmt: skip
     targets = []
-    mc_rows = []
+    mc_rows, mc_notes = [], []
     for run in runs:
         r = _common.run_child(__file__, _CHILD, {"kind": "montecarlo", "x64": args.x64, **run})
         print(f"Monte Carlo, {run['roads']} roads: {r}", flush=True)
@@ -146,6 +147,9 @@ def main(argv=None):
         mc_rows.append([run["roads"], run["duration"], r["chunk"], r["devices"], r["wall_s"],
                         r["first_chunk_s"], r["steady_chunk_s"], r["without_compile_s"],
                         r["steps_per_s"], r["mean_wk_rms"], r["failed"], r["peak_mib"]])
+        if r.get("failures"):
+            mc_notes.append(f"failed roads of the {run['roads']:,}, by result code: "
+                            + ", ".join(f"{k} {n}" for k, n in r["failures"].items()))
         if run["roads"] == 10_000 and not args.quick and not args.x64:
             targets.append(_common.target("10,000 NDS roads of 10 s forward ≤ 120 s",
                                           r["wall_s"], 120.0, higher_is_better=False,
@@ -162,7 +166,7 @@ def main(argv=None):
                                  "at 20 m/s, 1 ms samples) in chunks of roads synthesised inside "
                                  "the compiled call; wall time includes the stable sub-step "
                                  "probe, synthesis and the one compile; peak MiB is the "
-                                 "process's VmHWM"]})  # fmt: skip
+                                 "process's VmHWM", *mc_notes]})  # fmt: skip
     _common.write_report(f"scaling-{dtype}", args, f"Scaling with batch and duration ({dtype})",
                          tables, targets, dtype=dtype, failures=failures)  # fmt: skip
 

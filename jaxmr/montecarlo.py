@@ -209,6 +209,7 @@ def study(
     try:
         for name in names:
             damper, controller = configurations[name]
+            damper = damper.prepare()  # once (a field table), not in every chunk's call
             engine = stable_engine(vehicle, damper, grid.dt, controller)
             substeps[name] = engine.substeps
             while done[name] < size:
