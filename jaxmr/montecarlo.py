@@ -37,8 +37,8 @@ PASSIVE_DAMPING = 1500.0
 
 CHUNK_SAMPLES = 2**23
 """Road samples per compiled call of `study` by default (`default_chunk`): 838 roads of
-10 s at 1 ms. A chunk of 1,000 such NDS-MRD + skyhook roads peaked at 1.2 GB of resident
-memory in all (`benchmarks/scaling.py`)."""
+10 s at 1 ms. In such chunks an NDS-MRD + skyhook study peaked at 1.17 GB of resident
+memory for 10,000 roads and 1.19 GB for 100,000 (`benchmarks/scaling.py`)."""
 
 def stable_engine(vehicle, damper, dt, controller=None):
     """The fixed-step engine that keeps `vehicle` carrying `damper` (commanded by
