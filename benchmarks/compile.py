@@ -19,6 +19,16 @@ The XLA share of each compile and the time spent loading from the cache come fro
 monitoring events; the rest is tracing and lowering, which a cache does not save. "build
 s" is `default_problem` itself, which compiles and runs the comfort at the initial
 design for the reference comfort (also cached).
+
+A fourth process (cache off) shows where the gradient's compile goes: it lowers and
+compiles `value_and_grad` of each stage of the design loss as a function of its own
+input, with `jax.jit(...).lower(...)` then `.compile()` timed apart:
+- the field table of the design's valve (`tabulated(...).prepare()`: the magnetic circuit
+  solved at every travel × current node, with dB/di), summed;
+- the whole force surface (`problem.system(u)`: those node solves plus the exact slice
+  forces and their slopes at every travel × current × velocity node), summed;
+- the simulation of the training roads with that surface given (its arrays the input);
+- the design loss itself (all of them together).
 """
 
 import os
@@ -35,6 +45,8 @@ def child(spec):
     import jax
 
     _common.enable_x64(spec["x64"])
+    if spec.get("kind") == "parts":
+        return parts(spec)
     if spec["cache"] is None:
         jax.config.update("jax_enable_compilation_cache", False)
     else:
@@ -79,6 +91,53 @@ def child(spec):
     if spec["cache"] is not None:
         out["cache_files"] = sum(1 for p in pathlib.Path(spec["cache"]).rglob("*") if p.is_file())
     return out
+
+
+def parts(spec):
+    """Trace + lower and XLA compile times [s] of `value_and_grad` of each stage of the
+    design loss (module docstring), the compilation cache off."""
+    import equinox as eqx
+    import jax
+    import jax.numpy as jnp
+
+    import jaxmr as mr
+
+    jax.config.update("jax_enable_compilation_cache", False)
+    grid = mr.RoadGrid(**_common.QUICK_GRID) if spec["quick"] else None
+    problem = mr.design.default_problem(grid, sharded=False)
+    u = jnp.asarray(problem.init_params)
+    n_travel, n_current, _ = problem.surface_size
+
+    def total(tree):
+        return sum(jnp.sum(a) for a in jax.tree.leaves(eqx.filter(tree, eqx.is_inexact_array)))
+
+    system = problem.system(u)
+    arrays, static = eqx.partition(system.damper, eqx.is_inexact_array)
+
+    def table(u):
+        valve = problem.system(u).damper.tabulated(current_limit=problem.current_limit,
+                                                   n_travel=n_travel, n_current=n_current)
+        return total(valve.prepare().field)
+
+    def simulation(arrays):
+        out = mr.montecarlo.simulate_batch(problem.roads, system.vehicle,
+                                           eqx.combine(arrays, static), system.controller,
+                                           problem.engine)  # fmt: skip
+        return jnp.mean(out.weighted_rms_acceleration)
+
+    stages = [("field table (circuit solves at every travel × current node)", table, u),
+              ("force surface (node solves + exact slice forces)",
+               lambda u: total(problem.system(u).damper), u),
+              ("simulation of the training roads, surface given", simulation, arrays),
+              ("design loss (all stages)", problem.loss, u)]  # fmt: skip
+    out = []
+    for label, f, x in stages:
+        t0 = time.perf_counter()
+        lowered = jax.jit(jax.value_and_grad(f)).lower(x)
+        t1 = time.perf_counter()
+        lowered.compile()
+        out.append([label, t1 - t0, time.perf_counter() - t1])
+    return {"rows": out, "roads": int(problem.roads.t.shape[0])}
 
 
 def main(argv=None):
@@ -126,7 +185,21 @@ def main(argv=None):
                          "grad run s", "cache files",
                          "cache hits of lookups (loss / grad)"],
              "rows": rows, "notes": notes}  # fmt: skip
-    _common.write_report(f"compile-{dtype}", args, f"Compile time ({dtype})", [table], targets,
+    tables = [table]
+    r = _common.run_child(__file__, _CHILD, {"x64": args.x64, "quick": args.quick,
+                                             "kind": "parts"})  # fmt: skip
+    print(f"stages: {r}", flush=True)
+    if "error" in r:
+        failures.append(f"stages: {r['error']}")
+    else:
+        tables.append({"title": f"where the gradient's compile goes: value_and_grad of each "
+                                f"stage ({r['roads']} roads, cache off, {dtype})",
+                       "columns": ["stage", "trace + lower s", "XLA compile s"],
+                       "rows": r["rows"],
+                       "notes": ["each stage jitted alone as a function of its own input "
+                                 "(the design vector, or the surface's arrays); one fresh "
+                                 "process, stages in this order"]})  # fmt: skip
+    _common.write_report(f"compile-{dtype}", args, f"Compile time ({dtype})", tables, targets,
                          dtype=dtype, failures=failures)  # fmt: skip
 
 
