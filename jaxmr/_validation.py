@@ -74,6 +74,14 @@ def check_range(
         )
 
 
+def check_positive_int(name: str, value, what: str = "") -> None:
+    """Raise `ValueError` unless `value` is an integer ≥ 1 (Python or NumPy; not a bool),
+    naming `name`, `what` it counts (e.g. "roads") and the value."""
+    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1:
+        counted = f" ({what})" if what else ""
+        raise ValueError(f"{name} must be a positive integer{counted}; got {value!r}")
+
+
 def check_positive(name: str, value, *, unit: str = "") -> None:
     """`value > 0` (finite), else `ValueError`."""
     check_range(name, value, 0.0, math.inf, low_open=True, high_open=True, unit=unit)

@@ -51,6 +51,7 @@ import jax.numpy as jnp
 from jaxtyping import PyTree
 
 from ._numerics import cubic_hermite, sampled_hermite
+from ._validation import check_positive_int
 
 
 class RESULTS(eqx.Enumeration):
@@ -151,10 +152,7 @@ class RK4Scan(AbstractEngine):
     flat: bool = eqx.field(static=True, default=True)
 
     def __check_init__(self):
-        if isinstance(self.substeps, bool) or not isinstance(self.substeps, int):
-            raise ValueError(f"substeps must be a positive integer; got {self.substeps!r}")
-        if self.substeps < 1:
-            raise ValueError(f"substeps must be a positive integer; got {self.substeps}")
+        check_positive_int("substeps", self.substeps)
 
     def integrate(self, field, y0, ts, *, save, inputs=None):
         n = self.substeps

@@ -22,6 +22,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from . import _checkpoint, control, parallel
+from ._validation import check_positive_int
 from .dampers import DisplacementSensitive, Linear
 from .engines import RK4Scan
 from .road_grid import RoadGrid, synthesise
@@ -86,7 +87,11 @@ def default_chunk(grid, devices=1):
     """The roads per compiled call of `study`: as many as hold `CHUNK_SAMPLES` road samples
     (at least one), at most the whole grid, rounded up to a multiple of `devices`."""
     samples = round(grid.duration / grid.dt) + 1
-    n = min(grid.size, max(1, CHUNK_SAMPLES // samples))
+    return _multiple(min(grid.size, max(1, CHUNK_SAMPLES // samples)), devices)
+
+
+def _multiple(n, devices):
+    """`n` rounded up to a multiple of `devices`."""
     return devices * math.ceil(n / devices)
 
 
@@ -172,16 +177,15 @@ def study(
         raise ValueError(f"confidence must lie in (0, 1); got {confidence!r}")
     if sharded not in (None, True, False):
         raise ValueError(f"sharded must be None, True or False; got {sharded!r}")
-    if chunk is not None and (isinstance(chunk, bool) or not isinstance(chunk, int | np.integer)
-                              or chunk < 1):  # fmt: skip
-        raise ValueError(f"chunk must be a positive integer (roads); got {chunk!r}")
+    if chunk is not None:
+        check_positive_int("chunk", chunk, "roads")
 
     vehicle = QuarterCar() if vehicle is None else vehicle
     n_dev = jax.device_count()
     sharded = n_dev > 1 if sharded is None else sharded
     mesh = parallel.batch_mesh() if sharded else None
     devices = n_dev if sharded else 1
-    chunk = default_chunk(grid, devices) if chunk is None else devices * -(-int(chunk) // devices)
+    chunk = default_chunk(grid, devices) if chunk is None else _multiple(int(chunk), devices)
     names, size = list(configurations), grid.size
     values = {name: np.full((size, len(METRICS)), np.nan) for name in names}
     codes = {name: np.full(size, "", dtype="<U32") for name in names}

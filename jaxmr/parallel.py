@@ -17,6 +17,8 @@ import jax
 import jax.numpy as jnp
 from jax.sharding import AxisType, NamedSharding, PartitionSpec
 
+from ._validation import check_positive_int
+
 AXIS = "batch"
 """Name of the mesh axis the batch is sharded along."""
 
@@ -57,8 +59,7 @@ def pad_batch(tree, multiple):
     **Returns:** `(padded tree, n)` with `n` the original batch size; the tree itself when
     no padding is needed.
     """
-    if isinstance(multiple, bool) or not isinstance(multiple, int) or multiple < 1:
-        raise ValueError(f"multiple must be a positive integer; got {multiple!r}")
+    check_positive_int("multiple", multiple)
     n = batch_size(tree)
     pad = (-n) % multiple
     if pad == 0:

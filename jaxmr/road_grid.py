@@ -22,7 +22,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from . import roads as _roads
-from ._validation import check_positive
+from ._validation import check_positive, check_positive_int
 
 
 @dataclasses.dataclass(frozen=True)
@@ -59,9 +59,7 @@ class RoadGrid:
             raise ValueError(
                 f"speeds must be a non-empty list of positive speeds (m/s); got {speeds}"
             )
-        n = self.realisations
-        if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 1:
-            raise ValueError(f"realisations must be a positive integer; got {n!r}")
+        check_positive_int("realisations", self.realisations)
         check_positive("duration", self.duration, unit="s")
         check_positive("dt", self.dt, unit="s")
         if isinstance(self.seed, bool) or not isinstance(self.seed, int | np.integer):
@@ -69,7 +67,7 @@ class RoadGrid:
         for name, value in (
             ("classes", tuple(c.strip().upper() for c in classes)),
             ("speeds", speeds),
-            ("realisations", int(n)),
+            ("realisations", int(self.realisations)),
             ("duration", float(self.duration)),
             ("dt", float(self.dt)),
             ("seed", int(self.seed)),

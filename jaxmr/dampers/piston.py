@@ -68,7 +68,7 @@ import optimistix as optx
 
 from .. import flow, hydraulics
 from .._fields import FloatLike, check_fields, nonnegative, positive, quantity
-from .._validation import check_less, concrete
+from .._validation import check_less, check_positive_int, concrete
 from ..fluids import MRFluid
 from ..magnetics import MAX_FILL_FACTOR, Coil, piston_circuit
 from ..magnetics.materials import FrohlichKennelly
@@ -137,9 +137,7 @@ class PistonValve(AbstractMRDamper):
         check_less("rod_radius", self.rod_radius, "piston_radius", self.piston_radius, unit="m")
         check_less("core_radius", self.core_radius, "piston_radius", self.piston_radius,
                    unit="m")  # fmt: skip
-        if not isinstance(self.slices_per_pole, int) or self.slices_per_pole < 1:
-            raise ValueError(f"slices_per_pole must be a positive integer; got "
-                             f"{self.slices_per_pole!r}")  # fmt: skip
+        check_positive_int("slices_per_pole", self.slices_per_pole)
         self.coil  # noqa: B018 — validates that the coil fits its window
 
     # --- preparation ----------------------------------------------------------------------
