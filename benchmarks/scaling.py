@@ -15,12 +15,13 @@ gradient (the gradient's peak includes the forward's; both include compilation).
   runs it) of 10,000 and of 100,000 roads of 10 s forward (full run only; the first is the
   ≤ 120 s target), each in the library's default chunks (`jaxmr.montecarlo.default_chunk`:
   840 roads on 2 devices) synthesised inside the compiled call, so the memory does not
-  grow with the number of roads: the 100,000-road row shows it (about 20 minutes on 2
-  cores). The wall time includes the stable sub-step probe, road
-  synthesis and the one compile. `--quick` runs the same code on 200 roads of 1 s, no
-  target. The road batch of each chunk is sharded over `jaxmr.cli.cpu_devices()` CPU
-  devices, as `jaxmr study` and `jaxmr design` run it (`jaxmr.parallel`: XLA runs one
-  device's scan on one thread).
+  grow with the number of roads: the 100,000-road row shows it. `jaxmr.study` chooses the
+  RK4 sub-steps of a study of 1,000 roads or more by `jaxmr.montecarlo.accurate_engine`
+  (the fewest whose metrics agree with the stable count's within 0.2 % on probe roads of
+  the grid); the wall time includes that probe, road synthesis and the compiles.
+  `--quick` runs the same code on 200 roads of 1 s, no target. The road batch of each
+  chunk is sharded over `jaxmr.cli.cpu_devices()` CPU devices, as `jaxmr study` and
+  `jaxmr design` run it (`jaxmr.parallel`: XLA runs one device's scan on one thread).
 """
 
 import os
@@ -93,6 +94,7 @@ def montecarlo(spec, car, damper, controller, base_mib):
             "failed": int(res.failed("nds").sum()), "failures": res.failures("nds"),
             "base_mib": base_mib,
             "peak_mib": _common.peak_rss_mib(), "substeps": res.substeps["nds"],
+            "step_error": res.step_errors["nds"],
             "devices": res.devices, "chunk": chunk}  # fmt: skip
 
 
@@ -146,7 +148,8 @@ def main(argv=None):
             continue
         mc_rows.append([run["roads"], run["duration"], r["chunk"], r["devices"], r["wall_s"],
                         r["first_chunk_s"], r["steady_chunk_s"], r["without_compile_s"],
-                        r["steps_per_s"], r["mean_wk_rms"], r["failed"], r["peak_mib"]])
+                        r["steps_per_s"], r["substeps"], r["step_error"], r["mean_wk_rms"],
+                        r["failed"], r["peak_mib"]])  # fmt: skip
         if r.get("failures"):
             mc_notes.append(f"failed roads of the {run['roads']:,}, by result code: "
                             + ", ".join(f"{k} {n}" for k, n in r["failures"].items()))
@@ -159,14 +162,18 @@ def main(argv=None):
                                 f" s, forward, jaxmr.study in chunks ({dtype})",
                        "columns": ["roads", "road s", "chunk", "devices", "wall s (all)",
                                    "first chunk s", "steady chunk s", "wall s without compile",
-                                   "steps/s without compile", "mean Wk RMS", "failed roads",
+                                   "steps/s without compile", "sub-steps", "step error",
+                                   "mean Wk RMS", "failed roads",
                                    "peak MiB"],
                        "rows": mc_rows,
                        "notes": ["each row a fresh process running jaxmr.study (class C roads "
                                  "at 20 m/s, 1 ms samples) in chunks of roads synthesised inside "
-                                 "the compiled call; wall time includes the stable sub-step "
-                                 "probe, synthesis and the one compile; peak MiB is the "
-                                 "process's VmHWM", *mc_notes]})  # fmt: skip
+                                 "the compiled call; sub-steps: RK4 steps per 1 ms sample "
+                                 "chosen by montecarlo.accurate_engine (the stable count "
+                                 "is 3), step error: its largest relative change of a metric "
+                                 "on the probe roads; wall time includes that probe, the "
+                                 "synthesis and the compiles; peak MiB is the process's "
+                                 "VmHWM", *mc_notes]})  # fmt: skip
     _common.write_report(f"scaling-{dtype}", args, f"Scaling with batch and duration ({dtype})",
                          tables, targets, dtype=dtype, failures=failures)  # fmt: skip
 

@@ -41,6 +41,19 @@ CHUNK_SAMPLES = 2**23
 10 s at 1 ms. In such chunks an NDS-MRD + skyhook study peaked at 1.17 GB of resident
 memory for 10,000 roads and 1.19 GB for 100,000 (`benchmarks/scaling.py`)."""
 
+STEP_TOLERANCE = 2e-3
+"""Largest relative change of any metric (`METRICS`) on the probe roads (`probe_cells`)
+that `accurate_engine` accepts from fewer RK4 sub-steps than `stable_substeps` asks for."""
+
+PROBE_REALISATIONS = 2
+"""Roads per probed cell (`probe_cells`)."""
+
+ACCURATE_FROM = 1000
+"""Roads per configuration from which `study` chooses its sub-steps by `accurate_engine`
+by default (each probed sub-step count compiles once, a few seconds; smaller studies run
+the stable count)."""
+
+
 def stable_engine(vehicle, damper, dt, controller=None):
     """The fixed-step engine that keeps `vehicle` carrying `damper` (commanded by
     `controller`) stable on roads sampled every `dt` [s]: the number of RK4 sub-steps per
@@ -49,6 +62,66 @@ def stable_engine(vehicle, damper, dt, controller=None):
     Monte Carlo batches and the report's held-out comparison; a gradient runs faster
     on the default `RK4Scan(substeps)`)."""
     return RK4Scan(substeps=stable_substeps(vehicle, damper, dt, controller), flat=False)
+
+
+def probe_cells(grid):
+    """The roads `accurate_engine` runs for a study of `grid`, as `RoadGrid.cells` arrays:
+    the first `PROBE_REALISATIONS` realisations of the grid's smoothest, slowest cell and
+    of its roughest, fastest one (the same roads the study runs there)."""
+    keys, roughness, speeds = grid.cells()
+    r, v = np.asarray(roughness), np.asarray(speeds)
+    ends = [np.flatnonzero((r == pick(r)) & (v == pick(v)))[:PROBE_REALISATIONS]
+            for pick in (np.min, np.max)]  # fmt: skip
+    take = np.unique(np.concatenate(ends))
+    return keys[take], roughness[take], speeds[take]
+
+
+def accurate_engine(vehicle, damper, grid, controller=None, *, tolerance=STEP_TOLERANCE):
+    r"""The fewest RK4 sub-steps per road sample whose metrics agree with the stable
+    engine's on the grid's probe roads: `(engine, error)`.
+
+    `stable_engine` counts the sub-steps from RK4's linear stability bound at the damper's
+    steepest pre-yield slope. That slope holds only in a narrow band of velocity (below
+    the velocity smoothing): a step beyond the bound overshoots out of the band, where the
+    slope is small, so the error stays bounded instead of growing, and fewer sub-steps
+    may be as accurate as the stable count. This runs the `probe_cells` of `grid` with the
+    stable count and then with 1, 2, … sub-steps, and returns the first engine whose
+    every metric (`METRICS`) on every probe road lies within `tolerance` (relative) of the
+    stable engine's, with the same result codes and finite values; `error` is that largest
+    relative difference (0 when the stable count itself is returned). Measured for the
+    NDS-MRD + skyhook on classes A–D at 10 and 30 m/s (4 roads of 10 s each): at 1 ms one
+    sub-step against 3 changed the metrics by at most 0.078 %, at 2 ms two against 5 by
+    at most 0.15 % and one by at most 0.53 %. The probe is evidence on its roads, not a
+    bound elsewhere: across those 32 roads the largest change was up to 1.3× the probe
+    roads' largest, hence a tolerance of 0.2 % (`STEP_TOLERANCE`) for a comfort metric
+    wanted within 0.5 %.
+
+    **Arguments:** `vehicle`, `damper` (prepared), `grid` (a `RoadGrid`), `controller`
+    (or `None`), all concrete; `tolerance` (a relative difference in (0, 1)).
+
+    **Returns:** `(RK4Scan(substeps, flat=False), error)`.
+    """
+    if not 0.0 < tolerance < 1.0:
+        raise ValueError(f"tolerance must lie in (0, 1); got {tolerance!r}")
+    reference = stable_engine(vehicle, damper, grid.dt, controller)
+    if reference.substeps == 1:
+        return reference, 0.0
+    cells = probe_cells(grid)
+
+    def run(engine):
+        v, c = _metrics(cells, grid.duration, grid.dt, vehicle, damper, controller, engine,
+                        None)  # fmt: skip
+        return np.asarray(v, dtype=np.float64), result_names(c)
+
+    ref_values, ref_codes = run(reference)
+    for n in range(1, reference.substeps):
+        engine = RK4Scan(substeps=n, flat=False)
+        values, codes = run(engine)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            error = float(np.max(np.abs(values - ref_values) / np.abs(ref_values)))
+        if np.all(np.isfinite(values)) and np.array_equal(codes, ref_codes) and error <= tolerance:
+            return engine, error
+    return reference, 0.0
 
 
 def simulate_batch(road_batch, vehicle, damper, controller, engine, *, save=False, mesh=None):
@@ -124,6 +197,7 @@ def study(
     confidence=0.95,
     sharded=None,
     chunk=None,
+    substeps=None,
     checkpoint=None,
     resume=False,
     progress=None,
@@ -147,6 +221,11 @@ def study(
       devices sharded over); default `default_chunk` (`CHUNK_SAMPLES` road samples). The
       roads of a chunk are synthesised inside its call, so memory grows with `chunk`,
       not with the grid (the last chunk is padded: one compile per configuration).
+    - `substeps`: RK4 sub-steps per road sample: `"stable"` (`stable_engine`, from the
+      linear stability bound), `"accurate"` (`accurate_engine`: the fewest whose metrics
+      agree with the stable count's within `STEP_TOLERANCE` on the grid's probe roads) or
+      an integer ≥ 1 for every configuration; `None` (default): `"accurate"` from
+      `ACCURATE_FROM` roads per configuration, else `"stable"`.
     - `checkpoint`: a file path (`.npz`) written after every chunk, atomically; with
       `resume=True` and an existing checkpoint of the same configurations, vehicle and
       grid (`jaxmr._checkpoint.fingerprint`), the chunks it holds are not run again and
@@ -179,6 +258,11 @@ def study(
         raise ValueError(f"sharded must be None, True or False; got {sharded!r}")
     if chunk is not None:
         check_positive_int("chunk", chunk, "roads")
+    if substeps is None:
+        substeps = "accurate" if grid.size >= ACCURATE_FROM else "stable"
+    if substeps not in ("stable", "accurate"):
+        check_positive_int("substeps", substeps, 'RK4 sub-steps per road sample, or "stable" '
+                           'or "accurate"')  # fmt: skip
 
     vehicle = QuarterCar() if vehicle is None else vehicle
     n_dev = jax.device_count()
@@ -193,7 +277,8 @@ def study(
     path = None if checkpoint is None else pathlib.Path(checkpoint)
     settings_id = None
     if path is not None:
-        meta = {"grid": dataclasses.asdict(grid), "configurations": names}
+        meta = {"grid": dataclasses.asdict(grid), "configurations": names,
+                "substeps": substeps if isinstance(substeps, str) else int(substeps)}
         settings_id = _checkpoint.fingerprint((configurations, vehicle), meta)
     if path is not None and resume and path.exists():
         keys = [f"{kind}_{k}" for k in range(len(names)) for kind in ("values", "codes")]
@@ -209,13 +294,13 @@ def study(
         _checkpoint.write(path, settings_id, done=np.asarray([done[n] for n in names]), **arrays)
 
     cells = grid.cells()
-    substeps, total = {}, len(names) * size
+    counts, errors, total = {}, {}, len(names) * size
     try:
         for name in names:
             damper, controller = configurations[name]
             damper = damper.prepare()  # once (a field table), not in every chunk's call
-            engine = stable_engine(vehicle, damper, grid.dt, controller)
-            substeps[name] = engine.substeps
+            engine, errors[name] = _study_engine(substeps, vehicle, damper, grid, controller)
+            counts[name] = engine.substeps
             while done[name] < size:
                 if progress is not None:
                     progress(sum(done.values()), total, name)
@@ -244,10 +329,21 @@ def study(
         samples=samples,
         statistics={name: {m: sample_statistics(x, confidence) for m, x in s.items()}
                     for name, s in samples.items()},  # fmt: skip
-        substeps=substeps,
+        substeps=counts,
+        step_errors=errors,
         devices=devices,
         results={name: codes[name].reshape(grid.shape) for name in names},
     )
+
+
+def _study_engine(substeps, vehicle, damper, grid, controller):
+    """The engine of one configuration of `study` and its measured step error (0 unless
+    `"accurate"` chose fewer sub-steps than the stable count)."""
+    if substeps == "accurate":
+        return accurate_engine(vehicle, damper, grid, controller)
+    if substeps == "stable":
+        return stable_engine(vehicle, damper, grid.dt, controller), 0.0
+    return RK4Scan(substeps=int(substeps), flat=False), 0.0
 
 
 def nds_skyhook(velocity_smoothing=0.01):

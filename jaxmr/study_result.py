@@ -66,6 +66,9 @@ class StudyResult:
     - `statistics`: `{configuration: {metric: {statistic: array (n_classes, n_speeds)}}}`
       with the statistics of `STATISTICS`.
     - `substeps`: `{configuration: RK4 sub-steps per road sample}`.
+    - `step_errors`: `{configuration: the largest relative change of a metric on the probe
+      roads against the stable sub-step count}` (`jaxmr.montecarlo.accurate_engine`; 0 when
+      the stable count or a given count ran).
     - `devices`: number of devices the batch was sharded over (1 when unsharded).
     - `results`: `{configuration: str array (n_classes, n_speeds, realisations)}`, the name
       of every road's `RESULTS` code (`"successful"` or one of
@@ -80,6 +83,7 @@ class StudyResult:
     substeps: dict
     devices: int
     results: dict | None = None
+    step_errors: dict | None = None
 
     classes = property(lambda self: self.grid.classes, doc="ISO 8608 classes of the grid.")
     speeds = property(lambda self: self.grid.speeds, doc="Speeds of the grid [m/s].")
@@ -203,6 +207,7 @@ class StudyResult:
             "confidence": self.confidence,
             "devices": self.devices,
             "substeps": dict(self.substeps),
+            "step_errors": None if self.step_errors is None else dict(self.step_errors),
             "configurations": {
                 name: {
                     **{

@@ -219,6 +219,48 @@ def test_chunk_size_and_the_grid_cells():
         np.testing.assert_array_equal(getattr(part, field), getattr(whole, field)[3:7])
 
 
+def test_accurate_engine_is_the_fewest_substeps_within_tolerance_of_the_stable_count(
+        configurations):  # fmt: skip
+    # the oracle: each candidate engine's metrics on the probe roads by jaxmr.simulate,
+    # road by road, against the stable count's
+    vehicle = jaxmr.QuarterCar()
+    damper, controller = configurations["nds"]
+    damper = damper.prepare()
+    grid = RoadGrid(classes=("A", "C", "D"), speeds=(10.0, 20.0, 30.0), realisations=3,
+                    duration=1.0, dt=2e-3, seed=5)  # fmt: skip
+    keys, roughness, speeds = montecarlo.probe_cells(grid)
+    # the first two roads of the smoothest, slowest cell and of the roughest, fastest one
+    assert roughness.tolist() == [grid.cells()[1][0]] * 2 + [grid.cells()[1][-1]] * 2
+    assert speeds.tolist() == [10.0, 10.0, 30.0, 30.0]
+    roads = synthesise(keys, roughness, speeds, grid.duration, grid.dt)
+    stable = jaxmr.stable_substeps(vehicle, damper, grid.dt, controller)
+
+    def metrics(n):
+        run = eqx.filter_jit(jax.vmap(lambda r: jaxmr.simulate(
+            vehicle, damper, r, controller, engine=RK4Scan(n), save=False)))  # fmt: skip
+        out = run(roads)
+        return np.stack([np.asarray(getattr(out, m)) for m in montecarlo.METRICS], -1)
+
+    engine, error = montecarlo.accurate_engine(vehicle, damper, grid, controller)
+    n = engine.substeps
+    assert 1 <= n < stable and not engine.flat
+    reference = metrics(stable)
+    measured = np.max(np.abs(metrics(n) - reference) / reference)
+    np.testing.assert_allclose(error, measured, rtol=1e-9)
+    assert error <= montecarlo.STEP_TOLERANCE
+    if n > 1:  # one sub-step fewer is outside the tolerance
+        assert np.max(np.abs(metrics(n - 1) - reference) / reference) > montecarlo.STEP_TOLERANCE
+    # a tolerance no count below the stable one meets gives the stable engine, error 0
+    engine, error = montecarlo.accurate_engine(vehicle, damper, grid, controller,
+                                               tolerance=1e-12)  # fmt: skip
+    assert (engine.substeps, error) == (stable, 0.0)
+    with pytest.raises(ValueError, match="tolerance"):
+        montecarlo.accurate_engine(vehicle, damper, grid, controller, tolerance=0.0)
+    for bad in (0, "fast", 1.5, True):
+        with pytest.raises(ValueError, match="substeps"):
+            jaxmr.study(configurations, grid, substeps=bad)
+
+
 def test_failed_roads_are_counted_named_and_reported():
     # the tabulated field holds currents up to 3 A: a constant 4 A leaves it on every road
     # (the code `field_beyond_fit`), the passive damper has no field to leave
