@@ -13,8 +13,9 @@ at 20 m/s, sampled every 1 ms, with
 each run by `jaxmr.simulate` on the fixed-step engine (`RK4Scan`, the sub-steps of
 `jaxmr.stable_substeps`, in both of its layouts: `flat=True`, the default, and
 `flat=False`; and, where fewer sub-steps meet its tolerance, on those of
-`jaxmr.montecarlo.accurate_engine`, probed on 2 class C roads of its own, checked within
-0.5 % of the hand kernel on the benchmark's roads), vmapped over a batch of roads,
+`jaxmr.montecarlo.accurate_engine`, probed on 2 class C roads of its own of the batch's
+duration, checked within 0.5 % of the hand kernel on the benchmark's roads), vmapped over
+a batch of roads,
 against `hand_kernel`: a
 hand-written RK4 `lax.scan` of the SAME model (quarter car with bump stops, the 8 states
 of the ISO 2631-1 Wk filter, the integral of a_w², the road read by the cubic Hermite
@@ -204,12 +205,7 @@ def main(argv=None):
         library = batched(library_kernel(car, controller, mr.engines.RK4Scan(n)))
         nested = batched(library_kernel(car, controller, mr.engines.RK4Scan(n, flat=False)))
         hand = batched(hand_kernel(rate, n))
-        probe = mr.RoadGrid(classes=("C",), speeds=(20.0,), realisations=PROBE_ROADS,
-                            duration=1.0 if args.quick else 10.0, dt=DT, seed=7)  # fmt: skip
-        fast, step_error = mr.montecarlo.accurate_engine(car, damper, probe, controller)
-        accurate = f"simulate, RK4Scan({fast.substeps}, flat=False), accurate_engine"
-        print(f"{name}: accurate_engine chose {fast.substeps} of {n} sub-steps "
-              f"(probe error {step_error:.2e})", flush=True)
+        accurate = "simulate, accurate_engine (RK4Scan(flat=False))"
         rows = []
         for batch in batches:
             duration = duration_for(batch, args.quick)
@@ -217,6 +213,12 @@ def main(argv=None):
             steps = batch * (roads.t.shape[-1] - 1)
             kernels = {"simulate, RK4Scan": library, "simulate, RK4Scan(flat=False)": nested,
                        "hand-written lax.scan": hand}  # fmt: skip
+            # the fewest sub-steps within its tolerance on probe roads of this duration
+            probe = mr.RoadGrid(classes=("C",), speeds=(20.0,), realisations=PROBE_ROADS,
+                                duration=duration, dt=DT, seed=7)  # fmt: skip
+            fast, step_error = mr.montecarlo.accurate_engine(car, damper, probe, controller)
+            print(f"{name}, {duration:g} s roads: accurate_engine chose {fast.substeps} of "
+                  f"{n} sub-steps (probe error {step_error:.2e})", flush=True)  # fmt: skip
             if fast.substeps < n:
                 kernels[accurate] = batched(library_kernel(car, controller, fast))
             times = _common.interleaved({label: (lambda f=f: f(damper, roads))

@@ -122,6 +122,10 @@ def _parser():
     s.add_argument("--out", default="results", help="output folder (default results/)")
     s.add_argument("--resume", action="store_true",
                    help="continue from out/study_checkpoint.npz")  # fmt: skip
+    s.add_argument("--substeps", default=None, metavar="{stable,accurate,N}",
+                   help="RK4 sub-steps per road sample: stable (the linear stability "
+                        "bound), accurate (the fewest within 0.2 %% of it on probe roads) "
+                        "or a count (default: accurate from 1,000 roads per configuration)")
     s.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.commands = {"design": d, "study": s, "identify": _identify_parser(sub)}
     return p
@@ -233,6 +237,12 @@ def run_study(args):
         options["classes"] = class_list(letters, "--classes")
     if args.speeds is not None:
         options["speeds"] = speed_list(comma_list(args.speeds, "--speeds", float), "--speeds")
+    substeps = args.substeps
+    if substeps is not None and substeps not in ("stable", "accurate"):
+        if not substeps.isdigit() or int(substeps) < 1:
+            raise ConfigError(f"--substeps must be stable, accurate or a positive integer; "
+                              f"got {substeps!r}")  # fmt: skip
+        substeps = int(substeps)
     values = None if args.design is None else design.study.read_design(args.design)
     out = _writable_folder(args.out)
     t0 = time.perf_counter()
@@ -246,11 +256,15 @@ def run_study(args):
     configurations = design.study.study_configurations(values, name)
     result = design.study.run_study(configurations, grid, progress=not args.no_progress,
                                     checkpoint=out / "study_checkpoint.npz",
-                                    resume=args.resume)  # fmt: skip
+                                    resume=args.resume, substeps=substeps)  # fmt: skip
     result.to_csv(out / "study.csv")
     result.to_json(out / "study.json")
     note = design.report.optional_figures(design.report.plot_study, result, out / "study.png")
     print(result.table())
+    errors = result.step_errors or {}
+    print("RK4 sub-steps per road sample: " + ", ".join(
+        f"{n} {k}" + (f" (probe error {100 * errors[n]:.2g} %)" if errors.get(n) else "")
+        for n, k in result.substeps.items()))  # fmt: skip
     written = "study.csv, study.json" + ("" if note else ", study.png")
     print(f"\nwrote {out}/{written} in {time.perf_counter() - t0:.0f} s", flush=True)
     if note:

@@ -101,6 +101,15 @@ def test_study_checkpoints_resumes_and_prints_the_resume_command(tmp_path, capsy
     assert cli.main(argv) == 0 and cli.main([*argv, "--resume"]) == 0
     assert [(k["checkpoint"], k["resume"]) for k in seen] == [
         (tmp_path / "study_checkpoint.npz", False), (tmp_path / "study_checkpoint.npz", True)]
+    assert "RK4 sub-steps per road sample: passive 1" in capsys.readouterr().out
+    for value, passed in (("stable", "stable"), ("accurate", "accurate"), ("2", 2)):
+        assert cli.main([*argv, "--substeps", value]) == 0
+        assert seen[-1]["substeps"] == passed
+    assert seen[0]["substeps"] is None
+    for bad in ("0", "fast", "-1", "1.5"):
+        assert cli.main([*argv, "--substeps", bad]) == 2
+        assert f"--substeps must be stable, accurate or a positive integer; got '{bad}'" in (
+            capsys.readouterr().err)
     capsys.readouterr()
 
     def interrupted(configurations, grid, **kwargs):

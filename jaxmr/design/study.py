@@ -98,15 +98,17 @@ def study_configurations(design=None, name="design + skyhook"):
     return configurations
 
 
-def run_study(configurations, grid, *, progress=True, checkpoint=None, resume=False):
+def run_study(configurations, grid, *, progress=True, checkpoint=None, resume=False,
+              substeps=None):  # fmt: skip
     """`jaxmr.montecarlo.study(configurations, grid)` with a tqdm bar over the roads of
     every configuration when `progress` (it says "compiling" before each configuration's
     first chunk), writing `checkpoint` after every chunk and resuming from it when
-    `resume` (`jaxmr.montecarlo.study`).
+    `resume`, with the RK4 `substeps` of `jaxmr.montecarlo.study`.
 
     **Returns:** its `StudyResult`."""
+    options = {"checkpoint": checkpoint, "resume": resume, "substeps": substeps}
     if not progress:
-        return montecarlo.study(configurations, grid, checkpoint=checkpoint, resume=resume)
+        return montecarlo.study(configurations, grid, **options)
     from tqdm.auto import tqdm
 
     bar = tqdm(total=len(configurations) * grid.size, desc="jaxmr study", unit="road")
@@ -126,7 +128,6 @@ def run_study(configurations, grid, *, progress=True, checkpoint=None, resume=Fa
             bar.set_postfix_str(f"{name}: {(done - d0) / (now - t0):.0f} roads/s")
 
     try:
-        return montecarlo.study(configurations, grid, checkpoint=checkpoint, resume=resume,
-                                progress=show)  # fmt: skip
+        return montecarlo.study(configurations, grid, progress=show, **options)
     finally:
         bar.close()
