@@ -19,13 +19,20 @@ $F_i(\Phi) = l_i\,H_i(\Phi/A_i)$ is nonlinear, increasing and convex in $|\Phi|$
 `SeriesCircuit.solve` finds $\Phi$ with Newton's method (`optimistix.root_find`) started at
 the linear solution of the same initial permeabilities, which brackets the root (a
 saturating law needs at least the linear $H$). The root find itself is not differentiated:
-from its converged root $\hat u$, held fixed, two Newton steps
-$u \leftarrow u - r(u)/r'(u)$ of the residual $r$ are taken in the differentiated
-program. At the root the first step's derivative is the implicit-function theorem's,
-$\mathrm{d}u/\mathrm{d}\theta = -r_\theta/r_u$, and the second makes the second
-derivatives exact too (each Newton step doubles the order to which the derivatives of the
-iterate match those of the root), so the force surface's current slope, built with
-`jax.jvp`, has exact design gradients. Unlike `optimistix.ImplicitAdjoint`, whose linear
+from its converged root $\hat u$, held fixed, one Chebyshev step of the residual $r$,
+
+$$u = \hat u - \delta - \tfrac12\,\frac{r''}{r'}\,\delta^2, \qquad
+\delta = r(\hat u)/r'(\hat u),$$
+
+is taken in the differentiated program. At the root ($r = 0$) its first derivative is the
+implicit-function theorem's, $u_\theta = -r_\theta/r_u$ (the Newton part), and its
+second is exact too: the Newton part alone gives
+$-r_{\theta\theta}/r_u + 2 r_\theta r_{u\theta}/r_u^2$ and misses the
+$-r_{uu} r_\theta^2/r_u^3$ of the implicit second derivative, which the $\delta^2$ term
+supplies ($\delta_\theta = u_\theta$). So the force surface's current slope, built with
+`jax.jvp`, has exact design gradients, from one residual evaluated to second order in $u$
+instead of two Newton steps in sequence (whose second step differentiates through the
+first: a longer program to compile). Unlike `optimistix.ImplicitAdjoint`, whose linear
 solve checks its result through a host callback, this keeps the compiled design loss free
 of host callbacks, so JAX's persistent compilation cache can store it.
 
@@ -56,10 +63,6 @@ from .elements import (
 )
 
 _GAP_TYPES = (GapElement, ConicalGap)
-
-_POLISH_STEPS = 2
-"""Newton steps from the converged root that carry its derivatives (module docstring)."""
-
 
 class CircuitSolution(eqx.Module):
     """The solved circuit (a result, not a model: its arrays are not validated).
@@ -120,7 +123,7 @@ class SeriesCircuit(AbstractModel):
         $M_s = \max(|NI|, 1\,\mathrm{A})$, from the linear solution $u_0 = NI/M_s$, with
         iterates kept in $[\min(0, u_0), \max(0, u_0)]$ (the root lies there for
         saturating materials). Tolerances are $\epsilon^{3/4}$ of the input dtype
-        (≈ 2e-12 in float64). Differentiated by two Newton steps from the root (module
+        (≈ 2e-12 in float64). Differentiated by one Chebyshev step from the root (module
         docstring: exact first and second derivatives); works under `jit`, `vmap` and
         `grad`, and at `mmf = 0` ($\Phi = 0$).
 
@@ -154,9 +157,11 @@ class SeriesCircuit(AbstractModel):
             tags=frozenset({lx.diagonal_tag}),  # elementwise in the flux, also for arrays
         )
         u = sol.value
-        for _ in range(_POLISH_STEPS):
-            r, slope = jax.jvp(lambda w: _scaled_residual(w, args), (u,), (jnp.ones_like(u),))
-            u = u - r / slope
+        one = jnp.ones_like(u)
+        r_and_slope = lambda w: jax.jvp(lambda w: _scaled_residual(w, args), (w,), (one,))
+        (r, slope), (_, curvature) = jax.jvp(r_and_slope, (u,), (one,))
+        step = r / slope
+        u = u - step - 0.5 * (curvature / slope) * step**2
         flux = u * flux_scale
         return CircuitSolution(
             flux=flux,
