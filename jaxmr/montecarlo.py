@@ -13,6 +13,7 @@ outputs are `jaxmr.study_result.StudyResult`.
 """
 
 import dataclasses
+import functools
 import math
 import pathlib
 
@@ -299,11 +300,13 @@ def study(
         for name in names:
             damper, controller = configurations[name]
             damper = damper.prepare()  # once (a field table), not in every chunk's call
-            engine, errors[name] = _study_engine(substeps, vehicle, damper, grid, controller)
-            counts[name] = engine.substeps
+            choose = functools.partial(_study_engine, substeps, vehicle, damper, grid, controller)
+            engine = None  # chosen after the first progress call: a probe compiles
             while done[name] < size:
                 if progress is not None:
                     progress(sum(done.values()), total, name)
+                if engine is None:
+                    engine, errors[name] = choose()
                 start = done[name]
                 take = np.minimum(np.arange(start, start + chunk), size - 1)  # last padded
                 part = jax.tree_util.tree_map(lambda a, take=take: a[take], cells)
@@ -315,6 +318,9 @@ def study(
                 done[name] = start + n
                 if path is not None:
                     save()
+            if engine is None:  # all its roads came from the checkpoint
+                engine, errors[name] = choose()
+            counts[name] = engine.substeps
     except KeyboardInterrupt:
         written = path if path is not None and path.exists() else None
         raise StudyInterrupted(sum(done.values()), written) from None

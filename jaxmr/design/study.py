@@ -101,9 +101,10 @@ def study_configurations(design=None, name="design + skyhook"):
 def run_study(configurations, grid, *, progress=True, checkpoint=None, resume=False,
               substeps=None):  # fmt: skip
     """`jaxmr.montecarlo.study(configurations, grid)` with a tqdm bar over the roads of
-    every configuration when `progress` (it says "compiling" before each configuration's
-    first chunk), writing `checkpoint` after every chunk and resuming from it when
-    `resume`, with the RK4 `substeps` of `jaxmr.montecarlo.study`.
+    every configuration when `progress` (it says "compiling" while each configuration
+    probes its sub-steps and compiles its first chunk), writing `checkpoint` after every
+    chunk and resuming from it when `resume`, with the RK4 `substeps` of
+    `jaxmr.montecarlo.study`.
 
     **Returns:** its `StudyResult`."""
     options = {"checkpoint": checkpoint, "resume": resume, "substeps": substeps}
