@@ -15,17 +15,15 @@ each run by `jaxmr.simulate` on the fixed-step engine (`RK4Scan`, the sub-steps 
 `flat=False`; and, where fewer sub-steps meet its tolerance, on those of
 `jaxmr.montecarlo.accurate_engine`, probed on 2 class C roads of its own of the batch's
 duration, checked within 0.5 % of the hand kernel on the benchmark's roads), vmapped over
-a batch of roads,
-against `hand_kernel`: a
-hand-written RK4 `lax.scan` of the SAME model (quarter car with bump stops, the 8 states
-of the ISO 2631-1 Wk filter, the integral of a_w², the road read by the cubic Hermite
-interpolant of its samples and velocities, as the library does; the NDS kernel calls the
-library's damper `force` and controller, the rest is written out). Both give the
-Wk-weighted RMS sprung acceleration; the benchmark asserts that they agree to 1e-4
-relative. Also, on one road: SciPy `solve_ivp` (RK45 and Radau, rtol 1e-6, `max_step` the
-sample interval; float64 runs only) on the hand kernel's vector field jitted for one state
-(Radau with its jitted Jacobian), and `diffrax.diffeqsolve` through `simulate` (Tsit5 at
-the RK4 sub-step, and adaptive with a PID controller).
+a batch of roads, against `hand_kernel`: a hand-written RK4 `lax.scan` of the SAME model
+(quarter car with bump stops, the 8 states of the ISO 2631-1 Wk filter, the integral of
+a_w², the road read by the cubic Hermite interpolant of its samples and velocities, as the
+library does; the NDS kernel calls the library's damper `force` and controller, the rest
+is written out). Both give the Wk-weighted RMS sprung acceleration; the benchmark asserts
+that they agree to 1e-4 relative. Also, on one road: SciPy `solve_ivp` (RK45 and Radau,
+rtol 1e-6, `max_step` the sample interval; float64 runs only) on the hand kernel's vector
+field jitted for one state (Radau with its jitted Jacobian), and `diffrax.diffeqsolve`
+through `simulate` (Tsit5 at the RK4 sub-step, and adaptive with a PID controller).
 
 Batches 1, 64, 1024 and 10,000 (`--quick`: 1 and 64, roads of 1 s); the full run's roads
 are 10 s long, shortened for the large batches to keep each point at about 1.3 million
