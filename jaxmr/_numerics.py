@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 
 
 @jax.custom_jvp
@@ -104,6 +105,56 @@ def cubic_hermite(p0, m0, p1, m1, s):
     slope = (6 * s2 - 6 * s) * p0 + (3 * s2 - 4 * s + 1) * m0
     slope = slope + (-6 * s2 + 6 * s) * p1 + (3 * s2 - 2 * s) * m1
     return value, slope
+
+
+HERMITE_MONOMIALS = np.array([[1.0, 0.0, -3.0, 2.0], [0.0, 1.0, -2.0, 1.0],
+                              [0.0, 0.0, 3.0, -2.0], [0.0, 0.0, -1.0, 1.0]])  # fmt: skip
+"""`cubic_hermite` in monomial form: row k holds the coefficients of $s^0 … s^3$ that
+multiply its k-th input ($p_0, m_0, p_1, m_1$)."""
+
+# row k: the share of sample y_k in (p_0, m_0, p_1, m_1) of the Catmull–Rom segment
+_CENTRAL_SLOPES = np.array([[0.0, -0.5, 0.0, 0.0], [1.0, 0.0, 0.0, -0.5],
+                            [0.0, 0.5, 1.0, 0.0], [0.0, 0.0, 0.0, 0.5]])  # fmt: skip
+CATMULL_ROM_MONOMIALS = _CENTRAL_SLOPES @ HERMITE_MONOMIALS
+r"""The Catmull–Rom segment between the middle two of four uniform samples $y_0 … y_3$ in
+monomial form (row k: the coefficients of $s^0 … s^3$ multiplying $y_k$): `cubic_hermite`
+from $y_1$ to $y_2$ with the central slopes $\tfrac12(y_2 - y_0)$, $\tfrac12(y_3 - y_1)$."""
+
+
+def cubic_monomial(c, s):
+    r"""The cubic $\sum_k c_k s^k$ of the coefficients `c[..., 0:4]` at `s` (Horner), and
+    its derivative $\mathrm{d}/\mathrm{d}s$. **Returns:** `(value, derivative)`."""
+    value = ((c[..., 3] * s + c[..., 2]) * s + c[..., 1]) * s + c[..., 0]
+    return value, (3.0 * c[..., 3] * s + 2.0 * c[..., 2]) * s + c[..., 1]
+
+
+def _tricubic_weighted(c, sx, sw, su):
+    """`tricubic_monomial` as a weighted sum: the weights $s_x^p s_u^r$ of `c[p, q, r]`,
+    then the cubic in $s_w$ and its derivative."""
+    powers = lambda s: jnp.stack([jnp.ones_like(s), s, s * s, s * s * s])
+    weights = powers(sx)[:, None, None] * powers(su)[None, None, :]
+    return cubic_monomial(jnp.sum(c * weights, axis=(0, 2)), sw)
+
+
+@jax.custom_jvp
+def tricubic_monomial(c, sx, sw, su):
+    r"""The tricubic $\sum_{pqr} c_{pqr}\, s_x^p s_w^q s_u^r$ of the coefficients
+    `c[p, q, r]` (shape `(4, 4, 4)`) and its derivative in $s_w$, by Horner in each axis.
+
+    Differentiated (either mode), it is the same polynomial as a weighted sum of `c`
+    (`_tricubic_weighted`): there the weights $s_x^p s_u^r$ are materialised for the
+    forward sum, and the cotangent of `c` is their product with the cotangent of the
+    cubic in $s_w$. Differentiating the Horner steps instead builds that cotangent from
+    slices and pads, which XLA fuses into a kernel that recomputes the coordinates for
+    each of the 64 coefficients: the gradient of the comfort metric of the design problem
+    of `benchmarks/gradients.py` took 1.3–1.5× as long. Undifferentiated, the weighted sum
+    took about 2× as long as Horner's steps (the NDS-MRD quarter car, batch 64), hence
+    Horner there. **Returns:** `(value, derivative in s_w)`."""
+    along_u = cubic_monomial(c, su)[0]  # (x power, w power)
+    return cubic_monomial(cubic_monomial(along_u.T, sx)[0], sw)
+
+
+tricubic_monomial.defjvp(lambda primals, tangents: jax.jvp(_tricubic_weighted, primals, tangents))
 
 
 def grid_location(ts, time, step=None):

@@ -77,13 +77,38 @@ def test_force_surface_field_table_reuses_its_node_solves(surface):
 
 def test_force_surface_is_the_solve_at_its_nodes(surface):
     assert isinstance(surface.field, ForceSurface)
-    n_w = surface.field.values.shape[2]
+    n_w = surface.field.coefficients.shape[2] + 1
     w_max = np.arcsinh(5.0 / 0.01)
     v_nodes = 0.01 * np.sinh(np.linspace(-w_max, w_max, n_w))[[10, 20, 30, 40]]
     # x = 0 is a travel node, 0 A and 3 A are current nodes
     exact = field_force(NDS, 0.0, v_nodes[:, None], jnp.array([0.0, 3.0])[None, :])
     approx = field_force(surface, 0.0, v_nodes[:, None], jnp.array([0.0, 3.0])[None, :])
     np.testing.assert_allclose(approx, exact, rtol=1e-9)
+
+
+def test_force_surface_is_smooth_across_its_cells(surface):
+    # the read's per-cell polynomials meet at every cell face with equal value and slope
+    # (C¹; the coefficients of neighbouring cells are built independently), and at a node
+    # its velocity and current slopes are the exact ones
+    w_max = np.arcsinh(5.0 / 0.01)
+    n_x, n_i = surface.field.peak_field.shape
+    n_w = surface.field.coefficients.shape[2] + 1
+    x_face = -0.075 + 0.15 * 17 / (n_x - 1)
+    v_face = 0.01 * np.sinh(w_max * (2 * 29 / (n_w - 1) - 1))
+    i_face = 0.3 * np.sinh(np.arcsinh(10.0) * 9 / (n_i - 1))
+    point = np.array([x_face, v_face, i_face])
+    force = jax.jit(lambda p: surface.field_force(p[0], p[1], p[2]))
+    slope = jax.jit(jax.grad(lambda p: surface.field_force(p[0], p[1], p[2])))
+    for axis in range(3):
+        eps = np.zeros(3)
+        eps[axis] = 1e-9 * max(abs(point[axis]), 1e-3)
+        below, above = point - eps, point + eps
+        np.testing.assert_allclose(force(above), force(below), rtol=1e-6)
+        np.testing.assert_allclose(slope(above), slope(below), rtol=1e-5, atol=1e-6)
+    # at the node, the slopes in velocity and current are the exact solve's (the node's
+    # forward-mode derivatives, each in its own axis)
+    exact = jax.grad(lambda p: NDS.field_force(p[0], p[1], p[2]))(jnp.asarray(point))
+    np.testing.assert_allclose(slope(point)[1:], exact[1:], rtol=1e-6)
 
 
 def test_force_surface_against_the_exact_slices(surface, table):
@@ -119,7 +144,7 @@ def test_force_surface_follows_the_geometry_and_refuses_unprepared():
     with pytest.raises(ValueError, match="n_velocity"):
         TabulatedForce(n_velocity=1)
     wider = eqx.tree_at(lambda m: m.gap_profile.cylinder_gap, grid, 2.2e-3).prepare()
-    assert wider.field.values.shape == (9 + 2, 6, 17, 4) and wider.prepare() is wider
+    assert wider.field.coefficients.shape == (8, 5, 16, 4, 4, 4) and wider.prepare() is wider
     exact = eqx.tree_at(lambda m: m.gap_profile.cylinder_gap, NDS, 2.2e-3)
     v_node = 0.01 * np.sinh(np.arcsinh(500.0) * 4 / 8)  # a velocity node, x = 0, 0 A
     np.testing.assert_allclose(field_force(wider, 0.0, v_node, 0.0),

@@ -13,11 +13,15 @@ from hypothesis import strategies as st
 
 from jaxmr._fields import AbstractModel, FloatLike, as_float_array, nonnegative, positive, quantity
 from jaxmr._numerics import (
+    CATMULL_ROM_MONOMIALS,
+    HERMITE_MONOMIALS,
     catmull_rom,
     cubic_hermite,
+    cubic_monomial,
     grid_location,
     sampled_hermite,
     smooth_ramp,
+    tricubic_monomial,
 )
 
 finite = st.floats(-10.0, 10.0, allow_nan=False)
@@ -74,6 +78,49 @@ def test_catmull_rom_interpolates_samples_and_quadratics():
     # central-difference slopes are exact for quadratics: interior segments are exact
     u = 2.3
     assert float(catmull_rom(values, u)) == pytest.approx(3 * u * u - u + 2.0, rel=1e-12)
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.lists(finite, min_size=4, max_size=4), st.floats(0.0, 1.0))
+def test_monomial_forms_are_the_hermite_and_catmull_rom_segments(data, s):
+    # the monomial coefficients of a segment evaluated by Horner give cubic_hermite's value
+    # and slope, and catmull_rom's value between the middle two of four samples
+    data = np.asarray(data)
+    value, slope = cubic_monomial(jnp.asarray(data @ HERMITE_MONOMIALS), s)
+    hermite = cubic_hermite(*data, s)
+    assert float(value) == pytest.approx(float(hermite[0]), abs=1e-9)
+    assert float(slope) == pytest.approx(float(hermite[1]), abs=1e-9)
+    # samples 0 … 5, the segment between samples 2 and 3
+    samples = jnp.asarray(np.concatenate([[0.5], data, [-1.5]]))
+    value = cubic_monomial(jnp.asarray(data @ CATMULL_ROM_MONOMIALS), s)[0]
+    assert float(value) == pytest.approx(float(catmull_rom(samples, 2.0 + s)), abs=1e-9)
+
+
+def test_tricubic_monomial_value_slope_and_both_derivative_modes():
+    # against the polynomial written out term by term, and its automatic derivatives
+    # (the function's own JVP is a different evaluation of the same polynomial)
+    c = jnp.asarray(np.random.default_rng(3).normal(size=(4, 4, 4)))
+    k = jnp.arange(4.0)
+
+    def written_out(c, sx, sw, su):
+        terms = c * sx ** k[:, None, None] * sw ** k[None, :, None] * su ** k[None, None, :]
+        return jnp.sum(terms), jax.grad(lambda w: jnp.sum(
+            c * sx ** k[:, None, None] * w ** k[None, :, None] * su ** k[None, None, :]))(sw)
+
+    point = (c, 0.31, 0.77, 0.58)
+    for got, want in zip(tricubic_monomial(*point), written_out(*point), strict=True):
+        assert float(got) == pytest.approx(float(want), rel=1e-12)
+    tangents = (jnp.asarray(np.random.default_rng(4).normal(size=(4, 4, 4))), 0.3, -1.1, 0.7)
+    tangents = tuple(jnp.asarray(t, float) for t in tangents)
+    point = tuple(jnp.asarray(p, float) for p in point)
+    for got, want in zip(jax.jvp(tricubic_monomial, point, tangents)[1],
+                         jax.jvp(written_out, point, tangents)[1], strict=True):
+        assert float(got) == pytest.approx(float(want), rel=1e-10)
+    mixed = lambda f: lambda *a: f(*a)[0] + 0.3 * f(*a)[1]
+    grads = jax.grad(mixed(tricubic_monomial), argnums=(0, 1, 2, 3))(*point)
+    expected = jax.grad(mixed(written_out), argnums=(0, 1, 2, 3))(*point)
+    for got, want in zip(grads, expected, strict=True):
+        np.testing.assert_allclose(got, want, rtol=1e-10, atol=1e-12)
 
 
 class _Model(AbstractModel):

@@ -29,7 +29,7 @@ construction converged (`unconverged_nodes`). `PistonValve.field_check` passes i
 `jaxmr.simulate` and `jaxmr.rig.prescribed_motion`.
 
 A vehicle simulation evaluates the damper millions of times, so the engines use a table
-(the force surface is the fastest: one stencil gather and a few multiply-adds per
+(the force surface is the fastest: one row gather and a few multiply-adds per
 evaluation); the exact solve serves design studies and checks. Both tables are built
 inside the traced computation from the valve's geometry at that moment, so gradients with
 respect to every design parameter flow through their construction.
@@ -45,7 +45,7 @@ import jax
 import jax.numpy as jnp
 
 from .._fields import AbstractModel, FloatLike, nonnegative, positive, quantity
-from .._numerics import catmull_rom, cubic_hermite
+from .._numerics import CATMULL_ROM_MONOMIALS, HERMITE_MONOMIALS, catmull_rom, tricubic_monomial
 
 if TYPE_CHECKING:
     from .piston import PistonValve
@@ -264,7 +264,7 @@ def _solve_table(grid: TabulatedField, valve: PistonValve) -> FieldTable:
 
 class ForceSurface(AbstractFieldModel):
     r"""The valve's field force $F(x, v, i)$ [N] tabulated from the exact slices, read with
-    one stencil gather.
+    one row gather per evaluation.
 
     **Grid.** Travel $x \in [-x_{max}, x_{max}]$, uniform, clamped outside. Current in the
     stretched coordinate $u = \operatorname{asinh}(|i|/i_s)$, uniform on
@@ -280,9 +280,15 @@ class ForceSurface(AbstractFieldModel):
 
     **Read.** Every node holds $F$, $\partial F/\partial w$, $\partial F/\partial u$ and
     $\partial^2 F/\partial w\,\partial u$ (per grid step; exact forward-mode derivatives of
-    the construction), so the read is a bicubic Hermite in $(w, u)$ and a Catmull–Rom cubic
-    in $x$ (`jaxmr._numerics.cubic_hermite`): one $4 \times 2 \times 2 \times 4$ block.
-    Built by `TabulatedForce.prepare`; `table` (the `FieldTable` of the same node solves,
+    the construction); the interpolant is a bicubic Hermite in $(w, u)$ and a Catmull–Rom
+    cubic in $x$ (`jaxmr._numerics.cubic_hermite`), a tricubic in each cell. Its 64
+    monomial coefficients are computed once per surface, at construction, and stored per
+    cell in one contiguous row, so the read is one row gather and a Horner evaluation in
+    each axis (`jaxmr._numerics.tricubic_monomial`). Reading the $4 \times 2 \times 2
+    \times 4$ node block of the cell and interpolating it at every evaluation gives the
+    same interpolant, to rounding, and ran the NDS-MRD path at 0.6× the speed (the quarter
+    car of `benchmarks/engines.py` with skyhook, batch 64, float32, when this layout
+    replaced it). Built by `TabulatedForce.prepare`; `table` (the `FieldTable` of the same node solves,
     on the surface's travel × stretched-current grid) answers `flux_density`.
 
     **Fit check** (`fit`): `peak_field` holds the largest pole $|B|$ of every node,
@@ -290,9 +296,10 @@ class ForceSurface(AbstractFieldModel):
     the check costs a 2 × 2 gather.
 
     **Fields:** `table` (`FieldTable`), `current_scale` $i_s$ [A], `velocity_scale` $v_s$
-    [m/s], `velocity_limit` $v_{max}$ [m/s], `values` [N] of shape
-    `(n_travel + 2, n_current, n_velocity, 4)` (the travel axis padded by one linearly
-    extrapolated row at each end), `peak_field` [T] of shape `(n_travel, n_current)`,
+    [m/s], `velocity_limit` $v_{max}$ [m/s], `coefficients` [N] of shape
+    `(n_travel − 1, n_current − 1, n_velocity − 1, 4, 4, 4)` (per cell, the coefficient
+    of $s_x^p s_w^q s_u^r$ at `[..., p, q, r]`, $s$ the cell's local coordinates),
+    `peak_field` [T] of shape `(n_travel, n_current)`,
     `unconverged_nodes` [-] (node solves of its construction that did not converge).
     """
 
@@ -300,7 +307,7 @@ class ForceSurface(AbstractFieldModel):
     current_scale: FloatLike = positive(unit="A")
     velocity_scale: FloatLike = positive(unit="m/s")
     velocity_limit: FloatLike = positive(unit="m/s")
-    values: FloatLike = quantity(unit="N")
+    coefficients: FloatLike = quantity(unit="N")
     peak_field: FloatLike = nonnegative(unit="T")
     unconverged_nodes: FloatLike = nonnegative(0.0)
 
@@ -319,22 +326,14 @@ class ForceSurface(AbstractFieldModel):
         return ix, fx, ii, fi
 
     def field_force(self, valve, x, v, current):
-        n_w = self.values.shape[2]
+        n_w = self.coefficients.shape[2] + 1
         ix, fx, ii, fi = self._cells(x, current)
         w_max = jnp.arcsinh(self.velocity_limit / self.velocity_scale)
         v_in = jnp.clip(v, -self.velocity_limit, self.velocity_limit)
         w = jnp.arcsinh(v_in / self.velocity_scale)
         iw, fw = _cell((w + w_max) * ((n_w - 1) / (2.0 * w_max)), n_w)
-        zero = jnp.zeros((), ix.dtype)
-        block = jax.lax.dynamic_slice(self.values, (ix, ii, iw, zero), (4, 2, 2, 4))
-        # Catmull-Rom in x (the padded rows 0 and n_x + 1 extend the end pairs linearly)
-        n = cubic_hermite(block[1], 0.5 * (block[2] - block[0]), block[2],
-                          0.5 * (block[3] - block[1]), fx)[0]  # (2 currents, 2 velocities, 4)
-        # Hermite in w of (F, dF/di) at both current nodes, then Hermite in i of the value
-        # and of its w-slope
-        along_w = cubic_hermite(n[:, 0, 0::2], n[:, 0, 1::2], n[:, 1, 0::2], n[:, 1, 1::2], fw)
-        p = jnp.stack(along_w)  # (value | w-slope, 2 currents, F | dF/di)
-        f, df = cubic_hermite(p[:, 0, 0], p[:, 0, 1], p[:, 1, 0], p[:, 1, 1], fi)[0]
+        # the cell's tricubic (coefficients indexed x power, w power, u power)
+        f, df = tricubic_monomial(self.coefficients[ix, ii, iw], fx, fw, fi)
         # beyond the velocity grid: the edge tangent dF/dv = dF/dw / (v_s cosh w_max), with
         # v_s cosh w_max = sqrt(v_s² + v_max²) (a constant of the surface)
         edge = jnp.sqrt(self.velocity_scale**2 + self.velocity_limit**2)
@@ -428,4 +427,19 @@ def _solve_surface(grid: TabulatedForce, valve: PistonValve) -> ForceSurface:
     values = jax.vmap(at_i, (0, 0, 0, None))(xs, b, slope, ws)
     values = jnp.concatenate([2 * values[:1] - values[1:2], values,
                               2 * values[-1:] - values[-2:-1]])  # fmt: skip
-    return ForceSurface(table, i_s, scale, grid.velocity_limit, values, peak, unconverged)
+    return ForceSurface(table, i_s, scale, grid.velocity_limit, _cell_coefficients(values),
+                        peak, unconverged)  # fmt: skip
+
+
+def _cell_coefficients(values):
+    """The tricubic read's monomial coefficients in every cell (`ForceSurface`, "Read") from
+    the node values `(n_x + 2, n_i, n_w, 4)`: (F, F_w, F_u, F_wu) per node, the travel axis
+    padded by one linearly extrapolated row at each end."""
+    n_x, n_i, n_w = values.shape[0] - 2, values.shape[1], values.shape[2]
+    v = jnp.stack([values[a:a + n_x - 1] for a in range(4)], axis=3)  # 4 travel rows
+    v = jnp.stack([v[:, b:b + n_i - 1] for b in range(2)], axis=4)  # 2 current nodes
+    v = jnp.stack([v[:, :, c:c + n_w - 1] for c in range(2)], axis=5)  # 2 velocity nodes
+    v = v.reshape(v.shape[:-1] + (2, 2))  # the node's 4 values as (u order, w order)
+    rows = jnp.asarray(CATMULL_ROM_MONOMIALS, values.dtype)  # (travel row, power)
+    nodes = jnp.asarray(HERMITE_MONOMIALS, values.dtype).reshape(2, 2, 4)  # (node, order, power)
+    return jnp.einsum("...abcij,ap,cjq,bir->...pqr", v, rows, nodes, nodes)

@@ -328,7 +328,7 @@ class PistonValve(AbstractMRDamper):
         """Valve force (plus the wall drag in shear mode) [N] against the motion at travel
         `x` [m], velocity `v` [m/s] and effective current `current` [A]; no seal friction.
         The `field` model evaluates it: the exact slices (`slice_force`) with its flux
-        densities, or a prepared `ForceSurface` read with one stencil gather.
+        densities, or a prepared `ForceSurface` read with one row gather.
 
         **Raises:** `ValueError` for a concrete travel beyond the stroke (`check_travel`)."""
         self.check_travel(x)
