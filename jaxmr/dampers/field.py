@@ -288,8 +288,8 @@ class ForceSurface(AbstractFieldModel):
     \times 4$ node block of the cell and interpolating it at every evaluation gives the
     same interpolant, to rounding, and ran the NDS-MRD path at 0.6× the speed (the quarter
     car of `benchmarks/engines.py` with skyhook, batch 64, float32, when this layout
-    replaced it). Built by `TabulatedForce.prepare`; `table` (the `FieldTable` of the same node solves,
-    on the surface's travel × stretched-current grid) answers `flux_density`.
+    replaced it). Built by `TabulatedForce.prepare`; `table` (the `FieldTable` of the same
+    node solves, on the surface's travel × stretched-current grid) answers `flux_density`.
 
     **Fit check** (`fit`): `peak_field` holds the largest pole $|B|$ of every node,
     read bilinearly in $(x, u)$ in the cell the force read uses (exact at the nodes), so
