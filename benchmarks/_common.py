@@ -146,6 +146,19 @@ def enable_x64(flag):
     return "float64" if flag else "float32"
 
 
+def main_job_devices():
+    """Give JAX one CPU device per core, as `jaxmr design` does (`jaxmr.cli.cpu_devices`),
+    so that the main job's problem shards its road batch as it does there. Call before JAX
+    starts its backends (in a child process). **Returns:** the device count."""
+    import jax
+
+    from jaxmr.cli import cpu_devices
+
+    count = cpu_devices()
+    jax.config.update("jax_num_cpu_devices", count)
+    return count
+
+
 def target(name, value, limit, *, higher_is_better, unit=""):
     """One target of issue 10: met or not, and by how much it is missed (a factor)."""
     met = value >= limit if higher_is_better else value <= limit

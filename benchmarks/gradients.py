@@ -18,8 +18,16 @@ between the AD and FD gradients, relative to the largest AD component (also agai
 central differences, 2P more runs, whose truncation error is O(h²) instead of O(h)). Each
 time is the best of a few calls after a warm-up (forward and gradient calls interleaved);
 compile s is the first call minus the best.
+
+The target is measured on the main job's design loss as `jaxmr design` runs it, in a
+process of its own: `default_problem()` at its full size (108 roads of 10 s; `--quick`:
+the quick grid), its road batch sharded over one CPU device per core, the forward pass
+(`eqx.filter_jit(problem_loss)`) against `jaxmr.design.loss_and_grad`, the optimiser's
+step function. The grid above runs unsharded on one device, where the ratio is larger (the
+forward pass uses more than one thread there, the reverse pass's scan one).
 """
 
+import os
 import time
 
 import _common
@@ -45,6 +53,29 @@ def finite_difference(f, u, h, central=False):
         up = float(f(u.at[k].add(h)))
         rows.append((up - float(f(u.at[k].add(-h)))) / (2 * h) if central else (up - f0) / h)
     return np.asarray(rows), time.perf_counter() - t0
+
+_CHILD = "JAXMR_GRADIENTS_CHILD"
+
+
+def main_job(spec):
+    """The main job's design loss, forward against `loss_and_grad` (module docstring)."""
+    devices = _common.main_job_devices()
+    dtype = _common.enable_x64(spec["x64"])
+    import equinox as eqx
+    import jax.numpy as jnp
+
+    grid = mr.RoadGrid(**_common.QUICK_GRID) if spec["quick"] else None
+    problem = mr.design.default_problem(grid)
+    u = jnp.asarray(problem.init_params)
+    forward = eqx.filter_jit(mr.design.problem_loss)
+    times = _common.interleaved({"fwd": lambda: forward(problem, u),
+                                 "grad": lambda: mr.design.loss_and_grad(problem, u)},
+                                spec["repeat"])  # fmt: skip
+    return {"dtype": dtype, "devices": devices, "sharded": problem.sharded,
+            "roads": int(problem.roads.t.shape[0]),
+            "duration": float(problem.roads.t[0, -1] - problem.roads.t[0, 0]),
+            "forward_s": times["fwd"][1], "grad_s": times["grad"][1]}  # fmt: skip
+
 
 def main(argv=None):
     args = _common.parser(__doc__).parse_args(argv)
@@ -75,9 +106,6 @@ def main(argv=None):
                      first_g - t_g])  # fmt: skip
         gradients[name] = {"ad": grad_ad.tolist(), "forward_fd": grad_fd.tolist(),
                            "central_fd": grad_cd.tolist()}  # fmt: skip
-        if name == "design loss" and not args.x64:
-            targets.append(_common.target("value_and_grad of the design loss ≤ 3× the loss",
-                                          t_g / t_f, 3.0, higher_is_better=False, unit="×"))
     table = {"title": f"gradient cost, design problem ({g.size} roads × {g.duration:g} s, "
                       f"P = {p} parameters, {dtype})",
              "columns": ["function", "forward s", "value_and_grad s", "grad / forward",
@@ -88,10 +116,35 @@ def main(argv=None):
              "notes": [f"forward differences, step {h:g} in the unconstrained parameters; "
                        f"problem built in {build_s:.1f} s (reference comfort included)"],
              }  # fmt: skip
-    _common.write_report(f"gradients-{dtype}", args, f"Gradient cost ({dtype})", [table],
+    tables, failures = [table], []
+    job = _common.run_child(__file__, _CHILD, {"x64": args.x64, "quick": args.quick,
+                                               "repeat": repeat})  # fmt: skip
+    print(f"main job: {job}", flush=True)
+    if "error" in job:
+        failures.append(f"main job: {job['error']}")
+    else:
+        ratio = job["grad_s"] / job["forward_s"]
+        tables.append({
+            "title": f"the main job's design loss as jaxmr design runs it ({job['roads']} "
+                     f"roads × {job['duration']:g} s, {dtype})",
+            "columns": ["devices", "road batch sharded", "forward s",
+                        "loss_and_grad s", "grad / forward"],
+            "rows": [[job["devices"], job["sharded"], job["forward_s"], job["grad_s"], ratio]],
+            "notes": ["a process of its own with one CPU device per core (module docstring); "
+                      "forward: eqx.filter_jit(problem_loss), gradient: "
+                      "jaxmr.design.loss_and_grad, calls interleaved"],
+        })  # fmt: skip
+        if not args.x64:
+            targets.append(_common.target(
+                "value_and_grad of the design loss ≤ 3× the loss (the main job's, as "
+                "jaxmr design runs it)", ratio, 3.0, higher_is_better=False, unit="×"))
+    _common.write_report(f"gradients-{dtype}", args, f"Gradient cost ({dtype})", tables,
                          targets, dtype=dtype, roads=g.size, parameters=p,
-                         gradients=gradients)  # fmt: skip
+                         gradients=gradients, failures=failures)  # fmt: skip
 
 
 if __name__ == "__main__":
-    main()
+    if os.environ.get(_CHILD):
+        _common.child_main(_CHILD, main_job)
+    else:
+        main()

@@ -296,7 +296,8 @@ def run_design(args):
     )  # fmt: skip
     options = {"penalty": cfg["penalty"]} if "penalty" in cfg else {}
     heldout = grid.heldout(cfg["heldout_roads"])
-    print("jaxmr design: building the problem (roads, reference design) ...", flush=True)
+    print("jaxmr design: building the problem (roads, reference design; this compiles the "
+          "loss and its gradient) ...", flush=True)  # fmt: skip
     problem = design.default_problem(grid, heldout=heldout, **options,
                                      limits=design.Limits(**cfg.get("limits", {})))  # fmt: skip
     print(f"  {grid.size} training roads, {heldout.size} held-out roads (classes "

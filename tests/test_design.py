@@ -197,6 +197,22 @@ def test_problem_loss_compiles_once_for_new_designs_and_penalties(small):
     assert values[2] > values[0] or values[2] == values[0]
 
 
+def test_reference_comfort_is_the_initial_comfort_and_compiles_the_optimisers_step(caplog):
+    """J0 is the initial design's comfort, and computing it compiles `loss_and_grad` for the
+    problem, so the optimiser's first step does not compile again (`with_reference_comfort`).
+    A road grid of its own, so no other test has compiled this shape."""
+    grid = design.RoadGrid(classes=("B",), speeds=(15.0,), realisations=3, duration=0.5)
+    problem = design.default_problem(grid, heldout=grid.updated(seed=grid.seed + 1))
+    u = problem.init_params
+    with jax.log_compiles(), caplog.at_level("WARNING"):
+        loss, j, _, _ = design.loss_and_grad(problem, u)
+    compiled = [r.getMessage() for r in caplog.records if "loss_and_grad" in r.getMessage()]
+    assert compiled == []
+    forward = jax.jit(lambda u: problem.comfort(u))(u)  # an independent, forward-only path
+    assert float(problem.reference_comfort) == pytest.approx(float(forward), rel=1e-10)
+    assert float(j) == pytest.approx(float(forward), rel=1e-10)
+
+
 def test_optimize_lowers_loss_and_beats_initial_design_on_heldout_roads(small):
     result = design.optimize(small, steps=8, progress=False)
     h = result.history

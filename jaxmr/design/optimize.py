@@ -188,8 +188,9 @@ def optimize(
 
         bar = tqdm(total=steps, initial=start, desc="jaxmr design", unit="step")
         if start < steps:
-            # the first step compiles the loss and its gradient (minutes on a laptop CPU,
-            # unless JAX's persistent compilation cache already holds them)
+            # the first step compiles the loss and its gradient (tens of seconds on a laptop
+            # CPU), unless this process already has (`with_reference_comfort` does) or JAX's
+            # persistent compilation cache holds them
             bar.set_postfix_str("compiling the loss and its gradient ...")
 
     done = (start, params, opt_state)  # the last completed step

@@ -336,15 +336,14 @@ def _quantity_gradients(problem, pvec):
     return {k: jax.value_and_grad(lambda pv, k=k: quantities(pv)[k])(pvec) for k in names}
 
 
-@eqx.filter_jit
-def _comfort(problem, u):
-    """`problem.comfort(u)`, compiled once per problem structure."""
-    return problem.comfort(u)
-
-
 def with_reference_comfort(problem):
     """`problem` with `reference_comfort` $J_0$ set to its objective at the initial design
-    (so that the normalised objective starts at 1)."""
-    j0 = float(_comfort(problem, problem.init_params))
-    return eqx.tree_at(lambda p: p.reference_comfort, problem, jnp.asarray(j0, dtype=float))
+    (so that the normalised objective starts at 1).
 
+    $J_0$ comes from `loss_and_grad`, the optimiser's own compiled loss and gradient (the
+    objective does not depend on $J_0$, an array field, so the compiled function is the
+    one the optimiser then calls): a run of `jaxmr design` compiles that one program
+    before its first step. A forward-only comfort compiled a second one, which on the main
+    job's problem took about 7 s of its start."""
+    j0 = float(loss_and_grad(problem, problem.init_params)[1])
+    return eqx.tree_at(lambda p: p.reference_comfort, problem, jnp.asarray(j0, dtype=float))
