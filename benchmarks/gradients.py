@@ -23,8 +23,9 @@ The target is measured on the main job's design loss as `jaxmr design` runs it, 
 process of its own: `default_problem()` at its full size (108 roads of 10 s; `--quick`:
 the quick grid), its road batch sharded over one CPU device per core, the forward pass
 (`eqx.filter_jit(problem_loss)`) against `jaxmr.design.loss_and_grad`, the optimiser's
-step function. The grid above runs unsharded on one device, where the ratio is larger (the
-forward pass uses more than one thread there, the reverse pass's scan one).
+step function. Unsharded on one device the ratio is larger, as on the grid above: the
+sharding speeds the gradient up more than the forward pass (on the main job's problem,
+2.7× against 1.0×, in one measurement; why was not investigated).
 """
 
 import os
