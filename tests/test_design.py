@@ -201,7 +201,7 @@ def test_reference_comfort_is_the_initial_comfort_and_compiles_the_optimisers_st
     """J0 is the initial design's comfort, and computing it compiles `loss_and_grad` for the
     problem, so the optimiser's first step does not compile again (`with_reference_comfort`).
     A road grid of its own, so no other test has compiled this shape."""
-    grid = design.RoadGrid(classes=("B",), speeds=(15.0,), realisations=3, duration=0.5)
+    grid = design.RoadGrid(classes=("B",), speeds=(15.0,), realisations=3, duration=0.9)
     problem = design.default_problem(grid, heldout=grid.updated(seed=grid.seed + 1))
     u = problem.init_params
     with jax.log_compiles(), caplog.at_level("WARNING"):
