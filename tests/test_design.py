@@ -205,7 +205,7 @@ def test_reference_comfort_is_the_initial_comfort_and_compiles_the_optimisers_st
     problem = design.default_problem(grid, heldout=grid.updated(seed=grid.seed + 1))
     u = problem.init_params
     with jax.log_compiles(), caplog.at_level("WARNING"):
-        loss, j, _, _ = design.loss_and_grad(problem, u)
+        _, j, _, _ = design.loss_and_grad(problem, u)
     compiled = [r.getMessage() for r in caplog.records if "loss_and_grad" in r.getMessage()]
     assert compiled == []
     forward = jax.jit(lambda u: problem.comfort(u))(u)  # an independent, forward-only path

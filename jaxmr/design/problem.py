@@ -343,7 +343,8 @@ def with_reference_comfort(problem):
     $J_0$ comes from `loss_and_grad`, the optimiser's own compiled loss and gradient (the
     objective does not depend on $J_0$, an array field, so the compiled function is the
     one the optimiser then calls): a run of `jaxmr design` compiles that one program
-    before its first step. A forward-only comfort compiled a second one, which on the main
-    job's problem took about 7 s of its start."""
+    before its first step. A forward-only comfort compiled a second one: on the main job's
+    problem (cache off, 2 CPU devices) the wait before the first step was 40.5 s with it
+    and 33.9 s without, measured in one window."""
     j0 = float(loss_and_grad(problem, problem.init_params)[1])
     return eqx.tree_at(lambda p: p.reference_comfort, problem, jnp.asarray(j0, dtype=float))
